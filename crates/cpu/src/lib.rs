@@ -1,0 +1,1 @@
+//! The CPU renderers (reference and analytic). Not built yet: the CPU-renderer issue fills this crate.

@@ -1,0 +1,1 @@
+//! Meshes, topology, silhouettes, shadow planes and ray queries.

@@ -1,0 +1,1 @@
+//! Scene model and scene files. Not built yet: the scene issue fills this crate.

@@ -1,1 +1,6 @@
-//! Scene model and scene files. Not built yet: the scene issue fills this crate.
+//! Scene model (work in progress).
+pub mod animation;
+pub mod camera;
+pub mod error;
+pub(crate) mod span;
+pub mod tonemap;

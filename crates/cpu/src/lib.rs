@@ -1,1 +1,4 @@
-//! The CPU renderers (reference and analytic). Not built yet: the CPU-renderer issue fills this crate.
+//! The CPU renderers of crepuscular (work in progress: image I/O and diff metrics first).
+
+pub mod diff;
+pub mod image;

@@ -1,0 +1,436 @@
+//! Mesh file loaders: Wavefront OBJ (through `tobj`) and glTF 2.0 / GLB (through `gltf`).
+//!
+//! Both loaders return meshes exactly as the file stores them: no welding, no dropping of
+//! degenerate triangles (see [`Mesh::weld_exact`] for the explicit repair). Every error names
+//! the file and the problem (line, face, triangle, vertex, mesh or primitive), and no malformed
+//! input panics.
+//!
+//! * OBJ: every object and group of the file is appended into one mesh. Vertices keep the
+//!   file's identity: a position index of the file becomes one vertex per object (so a file
+//!   whose objects share positions gets them duplicated per object), and positions no face
+//!   uses are dropped. Polygons are fanned into triangles from their first corner; a face with
+//!   fewer than three corners (an OBJ "line" or "point" written with `f`) is an error.
+//! * glTF: every triangle primitive (modes TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) of every
+//!   mesh instanced by a node, with the node's world transform (the product of the node
+//!   hierarchy's local transforms), the primitive's material base colour factor, and the
+//!   indices needed to find it in the file. Nodes are walked from every root node (a node that
+//!   is no other node's child), so nodes outside the default scene are included. Point and line
+//!   primitives are an error, since they cast no shadow. Images are not loaded.
+
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec3};
+
+use crate::mesh::{Mesh, MeshDataError};
+
+/// An error while loading a mesh file. Every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum MeshError {
+    /// The file cannot be read.
+    #[error("{}: cannot read the file: {source}", .path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The OBJ parser rejected the file.
+    #[error("{}{}: OBJ {source}{}", .path.display(), line_suffix(*.line), .detail)]
+    Obj {
+        /// The file.
+        path: PathBuf,
+        /// The 1-based line of the problem, where it could be located.
+        line: Option<usize>,
+        /// What `tobj` reported.
+        source: tobj::LoadError,
+        /// More detail found by re-reading the offending line (may be empty).
+        detail: String,
+    },
+    /// An OBJ face with fewer than three vertex indices.
+    #[error("{}: OBJ face {face} has {count} vertex index(es); a face needs at least 3", .path.display())]
+    FaceTooFewVertices {
+        /// The file.
+        path: PathBuf,
+        /// 0-based index of the face among the faces of its object.
+        face: usize,
+        /// How many indices it has.
+        count: u32,
+    },
+    /// The glTF parser, validator or buffer loader rejected the file.
+    #[error("{}: glTF {source}", .path.display())]
+    Gltf {
+        /// The file.
+        path: PathBuf,
+        /// What `gltf` reported.
+        source: gltf::Error,
+    },
+    /// A GLB header whose length field is inconsistent with the file (truncated file).
+    #[error("{}: GLB header says {declared} bytes, but the file has {actual} bytes (truncated file?)", .path.display())]
+    GlbLength {
+        /// The file.
+        path: PathBuf,
+        /// Length in the header.
+        declared: u64,
+        /// Length of the file.
+        actual: u64,
+    },
+    /// A glTF primitive that cannot be read as triangles.
+    #[error("{}: glTF mesh {mesh} primitive {primitive}: {problem}", .path.display())]
+    GltfPrimitive {
+        /// The file.
+        path: PathBuf,
+        /// Index of the mesh in the file.
+        mesh: usize,
+        /// Index of the primitive in the mesh.
+        primitive: usize,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The loaded mesh has a bad index, a non-finite position, or no triangles.
+    #[error("{}{}: {source}", .path.display(), .part)]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// Which part of the file (empty for OBJ; " mesh M primitive P" for glTF).
+        part: String,
+        /// The problem.
+        source: MeshDataError,
+    },
+}
+
+fn line_suffix(line: Option<usize>) -> String {
+    line.map(|l| format!(":{l}")).unwrap_or_default()
+}
+
+/// Loads every object of a Wavefront OBJ file into one mesh (see the module doc).
+pub fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    load_obj_bytes(path, &bytes)
+}
+
+/// Loads OBJ data held in memory; `path` is only used to name the source in errors.
+pub fn load_obj_bytes(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
+    let options = tobj::LoadOptions {
+        single_index: false,
+        triangulate: false,
+        ignore_points: false,
+        ignore_lines: false,
+    };
+    let mut reader = std::io::BufReader::new(bytes);
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default())).map_err(
+            |source| {
+                let (line, detail) = locate_obj_error(bytes, source);
+                MeshError::Obj {
+                    path: path.to_owned(),
+                    line,
+                    source,
+                    detail,
+                }
+            },
+        )?;
+    let mut mesh = Mesh::default();
+    for model in &models {
+        let m = &model.mesh;
+        let offset = mesh.positions.len() as u32;
+        mesh.positions.extend(
+            m.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
+        if m.face_arities.is_empty() {
+            // tobj leaves `face_arities` empty when every face is a triangle.
+            mesh.triangles.extend(
+                m.indices
+                    .chunks_exact(3)
+                    .map(|t| [t[0] + offset, t[1] + offset, t[2] + offset]),
+            );
+        } else {
+            let mut start = 0usize;
+            for (face, &count) in m.face_arities.iter().enumerate() {
+                if count < 3 {
+                    return Err(MeshError::FaceTooFewVertices {
+                        path: path.to_owned(),
+                        face,
+                        count,
+                    });
+                }
+                let corners = &m.indices[start..start + count as usize];
+                for k in 1..corners.len() - 1 {
+                    mesh.triangles.push([
+                        corners[0] + offset,
+                        corners[k] + offset,
+                        corners[k + 1] + offset,
+                    ]);
+                }
+                start += count as usize;
+            }
+        }
+    }
+    mesh.check().map_err(|source| MeshError::Data {
+        path: path.to_owned(),
+        part: String::new(),
+        source,
+    })?;
+    Ok(mesh)
+}
+
+/// Finds the line behind a `tobj` error by re-reading the file (tobj reports no line).
+fn locate_obj_error(bytes: &[u8], error: tobj::LoadError) -> (Option<usize>, String) {
+    let text = String::from_utf8_lossy(bytes);
+    let vertex_count = text
+        .lines()
+        .filter(|l| l.split_whitespace().next() == Some("v"))
+        .count();
+    let mut seen_vertices = 0usize;
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let keyword = words.next();
+        let rest: Vec<&str> = words.collect();
+        match (keyword, error) {
+            (Some("v"), tobj::LoadError::PositionParseError) => {
+                let ok = rest.len() >= 3 && rest[..3].iter().all(|w| w.parse::<f32>().is_ok());
+                if !ok {
+                    return (
+                        Some(n + 1),
+                        format!(" (a vertex needs three numbers: {line:?})"),
+                    );
+                }
+            }
+            (Some("f"), tobj::LoadError::FaceParseError) => {
+                let bad = rest.iter().find(|w| {
+                    w.split('/')
+                        .next()
+                        .is_none_or(|i| i.parse::<isize>().is_err())
+                });
+                if let Some(word) = bad {
+                    return (Some(n + 1), format!(" (bad vertex index {word:?})"));
+                }
+            }
+            (Some("f"), tobj::LoadError::FaceVertexOutOfBounds) => {
+                for word in &rest {
+                    let Some(Ok(i)) = word.split('/').next().map(str::parse::<isize>) else {
+                        continue;
+                    };
+                    let valid = if i > 0 {
+                        (i as usize) <= vertex_count
+                    } else {
+                        i < 0 && i.unsigned_abs() <= seen_vertices
+                    };
+                    if !valid {
+                        return (
+                            Some(n + 1),
+                            format!(
+                                " (vertex index {i}; the file has {vertex_count} vertices, and OBJ indices start at 1)"
+                            ),
+                        );
+                    }
+                }
+            }
+            _ => {}
+        }
+        if keyword == Some("v") {
+            seen_vertices += 1;
+        }
+    }
+    (None, String::new())
+}
+
+/// One triangle primitive of a glTF file, placed by its node.
+#[derive(Clone, Debug)]
+pub struct GltfMesh {
+    /// The primitive's triangles in its mesh's own coordinates (not yet transformed).
+    pub mesh: Mesh,
+    /// `world_from_mesh`: the product of the node hierarchy's local transforms, root first.
+    pub world_from_mesh: Mat4,
+    /// The material's base colour factor (linear RGBA), `None` when the primitive has no
+    /// material (glTF's default material is white, `[1, 1, 1, 1]`).
+    pub base_color: Option<[f32; 4]>,
+    /// Index of the node that instances the mesh.
+    pub node: usize,
+    /// The node's name, if any.
+    pub node_name: Option<String>,
+    /// Index of the mesh in the file.
+    pub mesh_index: usize,
+    /// The mesh's name, if any.
+    pub mesh_name: Option<String>,
+    /// Index of the primitive in the mesh.
+    pub primitive: usize,
+}
+
+impl GltfMesh {
+    /// The primitive's mesh in world coordinates ([`Mesh::transformed`] by `world_from_mesh`).
+    pub fn world_mesh(&self) -> Mesh {
+        self.mesh.transformed(&self.world_from_mesh)
+    }
+}
+
+/// Loads every triangle primitive of every node of a glTF 2.0 (`.gltf`) or binary (`.glb`)
+/// file, with its world transform and base colour (see the module doc).
+pub fn load_gltf(path: &Path) -> Result<Vec<GltfMesh>, MeshError> {
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let gltf_error = |source| MeshError::Gltf {
+        path: path.to_owned(),
+        source,
+    };
+    // gltf 1.4 subtracts the header size from the declared length without a check; a
+    // truncated GLB must be refused here, before that arithmetic.
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as u64)
+            .unwrap_or(0);
+        if bytes.len() < 12 || declared < 12 || declared > bytes.len() as u64 {
+            return Err(MeshError::GlbLength {
+                path: path.to_owned(),
+                declared,
+                actual: bytes.len() as u64,
+            });
+        }
+    }
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(gltf_error)?;
+    let base = path.parent();
+    let buffers =
+        gltf::import_buffers(&gltf.document, base, gltf.blob.clone()).map_err(gltf_error)?;
+    let document = &gltf.document;
+
+    let mut is_child = vec![false; document.nodes().len()];
+    for node in document.nodes() {
+        for child in node.children() {
+            is_child[child.index()] = true;
+        }
+    }
+    let mut out = Vec::new();
+    // Explicit stack instead of recursion: a (validated) glTF node graph is a forest, but a
+    // deep one must not overflow the call stack.
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> = document
+        .nodes()
+        .filter(|n| !is_child[n.index()])
+        .map(|n| (n, Mat4::IDENTITY, 0))
+        .collect();
+    stack.reverse();
+    let node_count = document.nodes().len();
+    while let Some((node, parent, depth)) = stack.pop() {
+        if depth > node_count {
+            // A cycle would make the depth exceed the node count; gltf's validator does not
+            // check for cycles.
+            return Err(MeshError::GltfPrimitive {
+                path: path.to_owned(),
+                mesh: node.mesh().map(|m| m.index()).unwrap_or(0),
+                primitive: 0,
+                problem: format!(
+                    "node {} is part of a cycle in the node hierarchy",
+                    node.index()
+                ),
+            });
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * local;
+        if let Some(mesh) = node.mesh() {
+            for primitive in mesh.primitives() {
+                let triangles = read_primitive(path, &buffers, &mesh, &primitive)?;
+                let material = primitive.material();
+                out.push(GltfMesh {
+                    mesh: triangles,
+                    world_from_mesh: world,
+                    base_color: material
+                        .index()
+                        .map(|_| material.pbr_metallic_roughness().base_color_factor()),
+                    node: node.index(),
+                    node_name: node.name().map(str::to_owned),
+                    mesh_index: mesh.index(),
+                    mesh_name: mesh.name().map(str::to_owned),
+                    primitive: primitive.index(),
+                });
+            }
+        }
+        let children: Vec<_> = node.children().collect();
+        for child in children.into_iter().rev() {
+            stack.push((child, world, depth + 1));
+        }
+    }
+    if out.is_empty() {
+        return Err(MeshError::Data {
+            path: path.to_owned(),
+            part: " (no node instances a mesh)".to_owned(),
+            source: MeshDataError::Empty,
+        });
+    }
+    Ok(out)
+}
+
+fn read_primitive(
+    path: &Path,
+    buffers: &[gltf::buffer::Data],
+    mesh: &gltf::Mesh,
+    primitive: &gltf::Primitive,
+) -> Result<Mesh, MeshError> {
+    let problem = |problem: String| MeshError::GltfPrimitive {
+        path: path.to_owned(),
+        mesh: mesh.index(),
+        primitive: primitive.index(),
+        problem,
+    };
+    let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(|d| &d.0[..]));
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or_else(|| problem("no POSITION attribute".to_owned()))?
+        .map(Vec3::from)
+        .collect();
+    let n = positions.len() as u32;
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(indices) => indices.into_u32().collect(),
+        None => (0..n).collect(),
+    };
+    use gltf::mesh::Mode;
+    let triangles: Vec<[u32; 3]> = match primitive.mode() {
+        Mode::Triangles => {
+            if !indices.len().is_multiple_of(3) {
+                return Err(problem(format!(
+                    "TRIANGLES with {} indices, not a multiple of 3",
+                    indices.len()
+                )));
+            }
+            indices
+                .chunks_exact(3)
+                .map(|t| [t[0], t[1], t[2]])
+                .collect()
+        }
+        // glTF 2.0 spec §3.7.2.1: strip triangle i is (i, i+1, i+2) for even i and
+        // (i+1, i, i+2) for odd i, so that all keep one winding.
+        Mode::TriangleStrip => (0..indices.len().saturating_sub(2))
+            .map(|i| {
+                if i % 2 == 0 {
+                    [indices[i], indices[i + 1], indices[i + 2]]
+                } else {
+                    [indices[i + 1], indices[i], indices[i + 2]]
+                }
+            })
+            .collect(),
+        // Fan triangle i is (i+1, i+2, 0).
+        Mode::TriangleFan => (0..indices.len().saturating_sub(2))
+            .map(|i| [indices[i + 1], indices[i + 2], indices[0]])
+            .collect(),
+        other => {
+            return Err(problem(format!(
+                "mode {other:?} holds no triangles (only TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN cast shadows)"
+            )));
+        }
+    };
+    let out = Mesh {
+        positions,
+        triangles,
+    };
+    out.check().map_err(|source| MeshError::Data {
+        path: path.to_owned(),
+        part: format!(" mesh {} primitive {}", mesh.index(), primitive.index()),
+        source,
+    })?;
+    Ok(out)
+}

@@ -1,4 +1,71 @@
-//! The CPU renderers of crepuscular (work in progress: image I/O and diff metrics first).
+//! The CPU renderers of crepuscular: the ground-truth **reference** renderer and the exact
+//! **analytic** renderer (the paper's method evaluated per pixel), with the HDR [`Image`] type,
+//! image files and the difference metrics every renderer comparison uses.
+//!
+//! # The radiance model
+//!
+//! Both renderers compute the same quantity, defined here once; the GPU renderer mirrors it.
+//! Notation as in the paper and MATH.md: camera O, unit view direction ω, view ray
+//! X(x) = O + xω, visible surface point P = X(L) (L = ∞ when the ray hits nothing), light S
+//! with RGB intensity I (W/sr), extinction kt, albedo Ω, σs = Ω·kt, phase p(cos α) with
+//! cos α = ((X − S)/|X − S|)·(−ω) (α = 0 is forward scattering), r(X) = |X − S|.
+//!
+//! ```text
+//! L = L_surface(P) · T(O, P)
+//!   + Σ_lights Σ_pieces  σs I ∫_piece p(cos α) V_S(X) T(S, X) T(O, X) / r(X)² dx
+//!   + Σ_pieces  A · T(O, X(x_a)) · (1 − e^{−kt (x_b − x_a)})
+//! ```
+//!
+//! * **Media** ([`media`]): the view ray is cut into *pieces* [x_a, x_b], each inside one
+//!   homogeneous medium: a point belongs to the first listed bounded medium containing it,
+//!   otherwise to the global medium. Bounded media **replace** the global medium inside them;
+//!   overlapping bounded media are resolved by list order. σs, kt, p and the ambient radiance A
+//!   in the formula are those of the piece's medium.
+//! * **Transmittance** T(A, B) = e^{−τ(A, B)}, with τ the exact optical depth of the segment
+//!   through this piecewise-constant extinction field, per RGB channel — for the view path and
+//!   for the light path alike. (The paper's bounded-medium model, MATH.md §6, counts only the
+//!   medium's own extinction on the light path; that is the special case with one medium and
+//!   nothing else on the light's way.)
+//! * **Visibility** V_S(X) ∈ {0, 1}: 1 when the segment [X, S] hits no shadow caster of that
+//!   light. Casters are the objects with `casts_shadow` plus, for a spot light, its open-cone
+//!   caster mesh.
+//! * **Spot lights** are the paper's: a point light inside an open cone (its rim is the
+//!   silhouette, §6 of the paper). The spot's boundary *is* the cone mesh, through V_S, in both
+//!   CPU renderers (the analytic one through the cone's shadow planes, the reference through
+//!   its BVH shadow rays). The circular cone test and the soft edge of `scene::FrameSpot` are
+//!   not applied: a soft edge is not representable by shadow planes, and the circular test
+//!   differs from the polygonal cone by slivers. A spot's soft edge is therefore ignored by the
+//!   CPU renderers (it is reported by [`World::notes`]).
+//! * **Surfaces**: Blinn–Phong, `scene::Material::reflect` (energy-normalised), lit by each
+//!   light with irradiance V_S(P) I T(S, P) / r(P)² (the paper's e^{−kt r} factor, §5.1.2, with
+//!   the exact optical depth), with the geometric normal of the hit triangle turned toward the
+//!   viewer (surfaces are two-sided; a closed mesh never shows its back).
+//! * **Ambient fog** (the paper's constant multiple-scattering term, "an ambient fog ... to take
+//!   into account both absorption and multiple scattering", §5.1): each medium emits its
+//!   ambient radiance A with the same extinction, ∫ kt A T(O, X) dx over each piece, whose
+//!   closed form is A · T(O, X(x_a)) · (1 − e^{−kt (x_b − x_a)}). With only a global medium this
+//!   is OpenGL's exponential fog: L = L_surface e^{−kt L} + A (1 − e^{−kt L}).
+//! * **Background**: a ray that hits nothing has L_surface = 0, and its last piece of global
+//!   medium extends to x = ∞: the in-scattering integral converges (e^{−kt x}, and 1/x² when
+//!   kt = 0), and the fog term tends to A (kt > 0). The reference integrates to ∞ exactly
+//!   (equiangular θ reaches π/2); the analytic renderer stops at a far distance where the
+//!   remaining tail is below 1e−6 of the ray's total ([`analytic`]).
+//! * **Pixels**: one primary ray per pixel, through the pixel centre (`scene::Camera::primary_ray`);
+//!   no anti-aliasing, in either renderer, so images compare per pixel.
+//!
+//! The h clamp of `scatter` (h ≥ `scatter::H_MIN`) applies to both renderers: a ray through a
+//! light stays finite.
 
+pub mod analytic;
 pub mod diff;
+pub mod flips;
 pub mod image;
+pub mod media;
+mod rays;
+pub mod reference;
+pub mod world;
+
+pub use analytic::{AnalyticOptions, AnalyticStats, BoundedModel, LitIntegration};
+pub use image::{Image, ImageError};
+pub use reference::{ReferenceOptions, ReferenceOutput};
+pub use world::World;

@@ -1,0 +1,557 @@
+//! The analytic CPU renderer: the paper's method (Biri, Arquès & Michelin 2006, §5) evaluated
+//! exactly per pixel — no rasterization, no sampling.
+//!
+//! Per frame and light: the silhouettes of the light's casters and their shadow planes
+//! (`geometry`), plus the front caps of casters that are not drawn (a spot's open cone), are
+//! collected once as flip surfaces ([`crate::flips`]) and binned into screen tiles.
+//!
+//! Per pixel and light:
+//! 1. the view ray's crossings with the tile's flip surfaces in front of the visible point P,
+//!    sorted along the ray, each +1 (entering shadow) or −1 (leaving);
+//! 2. the shadow count at P from an exact test — the number of light-facing caster triangles
+//!    crossed by [P, S] (a BVH query, as the GPU's stencil shadow volumes would give), which is
+//!    also the number of shadow volumes containing P, so "shadow in shadow" and a camera inside
+//!    a shadow volume need no special case; for a ray that hits nothing, the count beyond the
+//!    last crossing;
+//! 3. the count walked back from P toward the camera, flipping at each crossing; the lit
+//!    sub-segments are those with count 0;
+//! 4. in-scattering Σ over lit sub-segments, per media piece ([`crate::media`]):
+//!    * [`LitIntegration::Direct`] (default): Γ integrated directly over each lit sub-segment,
+//!      which keeps the evaluator's relative accuracy per sub-segment (MATH.md §5);
+//!    * [`LitIntegration::Differences`]: the paper's sum of differences Σ s_k Γ(x_entry → X_k).
+//!
+//! Γ comes from `scatter` with the selected [`scatter::Method`] (`gl16` by default, `taylor4`
+//! for the paper's fidelity):
+//! * a global-medium piece whose light paths meet no bounded medium: `scatter::gamma`, times
+//!   the view transmittance from the camera to the piece;
+//! * a bounded-medium piece, with no global medium and no other bounded medium on its light
+//!   paths: `scatter::gamma_bounded` with the exact in-medium light path at every node
+//!   ([`BoundedModel::Exact`], default) or the paper's constant R ([`BoundedModel::ConstantR`];
+//!   `taylor4` always uses it, its only bounded form);
+//! * otherwise (light paths through several media): Gauss–Legendre in the φ-form (16 nodes; 8
+//!   for `gl8`) with the exact optical depth of the light path through every medium at every
+//!   node.
+//!
+//! "Meets" is decided conservatively: a medium's bounding sphere against the triangle swept by
+//! the light paths (S, X(x_a), X(x_b)); polyhedral media always count as met.
+//!
+//! A ray that hits nothing is integrated up to x_far = 10⁶ (1 + |OS|) from the camera; the
+//! neglected tail is about |OS| / x_far ≤ 10⁻⁶ of the ray's in-scattering for kt = 0 and
+//! vanishes for kt > 0.
+
+use glam::DVec3;
+use rayon::prelude::*;
+use scatter::{ConvexShape, Method, RModel, Segment};
+
+use crate::flips::{Bins, ScreenFrame};
+use crate::image::Image;
+use crate::media::{MediumId, Piece};
+use crate::world::{SURFACE_EPS, World};
+
+/// How lit sub-segments are integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LitIntegration {
+    /// Γ over each lit sub-segment directly (default).
+    #[default]
+    Direct,
+    /// The paper's sum of differences of Γ from the piece's start.
+    Differences,
+}
+
+/// The light path's length inside a bounded medium.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BoundedModel {
+    /// Exact at every quadrature node (default).
+    #[default]
+    Exact,
+    /// The paper's constant R per medium and light: the mean of r_M over the medium's volume
+    /// (for a box or a sphere; for a polyhedron, r_M at the middle of each ray's segment).
+    ConstantR,
+}
+
+/// Options of the analytic renderer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnalyticOptions {
+    /// The Γ evaluator. Default `gl16`.
+    pub method: Method,
+    /// Lit sub-segment integration. Default direct.
+    pub lit: LitIntegration,
+    /// Bounded-medium light path model. Default exact.
+    pub bounded: BoundedModel,
+    /// Screen tile size for binning flip surfaces, pixels. Default 16.
+    pub tile: usize,
+}
+
+impl Default for AnalyticOptions {
+    fn default() -> Self {
+        AnalyticOptions {
+            method: Method::Gl16,
+            lit: LitIntegration::Direct,
+            bounded: BoundedModel::Exact,
+            tile: 16,
+        }
+    }
+}
+
+/// Per-light data prepared once per frame.
+struct LightPrep {
+    bins: Bins,
+    /// Per bounded medium: the constant R of [`BoundedModel::ConstantR`] (None: per ray).
+    constant_r: Vec<Option<f64>>,
+}
+
+/// Statistics of one analytic render.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AnalyticStats {
+    /// Flip surfaces (shadow planes and undrawn caps) over all lights.
+    pub flip_surfaces: usize,
+    /// (tile, surface) pairs after binning, over all lights.
+    pub bin_entries: usize,
+    /// Pixels × lights where walking the count back reached a negative count (a numerical
+    /// inconsistency between the crossings and the exact test; the count is clamped to 0).
+    pub inconsistent_walks: usize,
+}
+
+/// Renders `world` at `width` × `height` with the analytic method.
+pub fn render(
+    world: &World,
+    width: usize,
+    height: usize,
+    options: &AnalyticOptions,
+) -> (Image, AnalyticStats) {
+    let screen = ScreenFrame::new(&world.camera, width, height);
+    let mut stats = AnalyticStats::default();
+    let preps: Vec<LightPrep> = (0..world.lights.len())
+        .map(|li| {
+            let flips = world.flip_surfaces(li);
+            stats.flip_surfaces += flips.len();
+            let bins = Bins::new(&screen, &flips, options.tile);
+            stats.bin_entries += bins.entries();
+            let constant_r = world
+                .media
+                .bounded
+                .iter()
+                .map(|b| volume_mean_r(&b.shape, world.lights[li].position))
+                .collect();
+            LightPrep { bins, constant_r }
+        })
+        .collect();
+    let rows: Vec<(Vec<[f32; 3]>, usize)> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            let mut scratch = Scratch::default();
+            let mut bad = 0;
+            let row = (0..width)
+                .map(|x| {
+                    let (l, b) = pixel(world, &preps, x, y, width, height, options, &mut scratch);
+                    bad += b;
+                    l.map(|v| v as f32)
+                })
+                .collect();
+            (row, bad)
+        })
+        .collect();
+    let mut image = Image::new(width, height);
+    for (y, (row, bad)) in rows.into_iter().enumerate() {
+        image.rgb[y * width..(y + 1) * width].copy_from_slice(&row);
+        stats.inconsistent_walks += bad;
+    }
+    (image, stats)
+}
+
+#[derive(Default)]
+struct Scratch {
+    crossings: Vec<(f64, i32)>,
+    lit: Vec<(f64, f64)>,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn pixel(
+    world: &World,
+    preps: &[LightPrep],
+    x: usize,
+    y: usize,
+    width: usize,
+    height: usize,
+    options: &AnalyticOptions,
+    scratch: &mut Scratch,
+) -> ([f64; 3], usize) {
+    let ray = world
+        .camera
+        .primary_ray(x as u32, y as u32, width as u32, height as u32);
+    let (o, w) = (ray.origin, ray.direction);
+    let hit = world.closest_hit(o, w);
+    let x_end = hit.map_or(f64::INFINITY, |h| h.t);
+    let pieces = world.view_pieces(o, w, x_end);
+    let mut l = world.ambient_fog(&pieces);
+    if let Some(hit) = &hit {
+        let surf = world.surface_radiance(hit, w);
+        let tau = World::view_depth(&pieces, &world.media);
+        for c in 0..3 {
+            l[c] += surf[c] * (-tau[c]).exp();
+        }
+    }
+    if pieces.is_empty() {
+        return (l, 0);
+    }
+    let mut bad = 0;
+    for (li, light) in world.lights.iter().enumerate() {
+        let s = light.position;
+        let prep = &preps[li];
+        // 1. crossings in front of the visible point.
+        let crossings = &mut scratch.crossings;
+        crossings.clear();
+        for flip in prep.bins.at(x, y) {
+            if let Some((xc, sign)) = flip.crossing(o, w)
+                && xc < x_end
+            {
+                crossings.push((xc, sign));
+            }
+        }
+        crossings.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        // 2. the count at the far end.
+        let end_count = match &hit {
+            Some(h) => {
+                let eps = SURFACE_EPS * (1.0 + h.point.abs().max_element());
+                world.shadow_count(li, h.point + eps * h.normal)
+            }
+            None => {
+                let probe = match crossings.last() {
+                    Some(&(xl, _)) => xl + 1e-3 * (1.0 + xl),
+                    None => 0.0,
+                };
+                world.shadow_count(li, o + probe * w)
+            }
+        } as i64;
+        // 3. walk back to the camera: lit intervals.
+        let x_far = if hit.is_some() {
+            x_end
+        } else {
+            1e6 * (1.0 + (s - o).length())
+        };
+        let lit = &mut scratch.lit;
+        lit.clear();
+        let mut count = end_count;
+        let mut upper = x_far;
+        for &(xc, sign) in crossings.iter().rev() {
+            if count == 0 && upper > xc {
+                lit.push((xc, upper));
+            }
+            count -= i64::from(sign);
+            if count < 0 {
+                count = 0;
+                bad += 1;
+            }
+            upper = xc;
+        }
+        if count == 0 && upper > 0.0 {
+            lit.push((0.0, upper));
+        }
+        if lit.is_empty() {
+            continue;
+        }
+        lit.reverse();
+        // 4. Γ over the lit parts of each piece.
+        for (piece, tau_front) in &pieces {
+            let Some(medium) = world.media.medium(piece.medium) else {
+                continue;
+            };
+            let (pa, pb) = (piece.x_a, piece.x_b.min(x_far));
+            if !(pb > pa) {
+                continue;
+            }
+            let ctx = PieceCtx {
+                world,
+                o,
+                w,
+                s,
+                piece: Piece {
+                    x_a: pa,
+                    x_b: pb,
+                    medium: piece.medium,
+                },
+                tau_front: *tau_front,
+                kind: classify(world, piece.medium, s, o + pa * w, o + pb * w),
+                method: options.method,
+                bounded: options.bounded,
+                constant_r: match piece.medium {
+                    MediumId::Bounded(i) => prep.constant_r[i],
+                    MediumId::Global => None,
+                },
+            };
+            let sigma_s = medium.sigma_s();
+            let mut g = [0.0; 3];
+            match options.lit {
+                LitIntegration::Direct => {
+                    for &(a, b) in lit.iter() {
+                        let (a, b) = (a.max(pa), b.min(pb));
+                        if b > a {
+                            let v = ctx.gamma(a, b);
+                            for c in 0..3 {
+                                g[c] += v[c];
+                            }
+                        }
+                    }
+                }
+                LitIntegration::Differences => {
+                    for &(a, b) in lit.iter() {
+                        let (a, b) = (a.max(pa), b.min(pb));
+                        if b > a {
+                            let (gb, ga) = (ctx.gamma(pa, b), ctx.gamma(pa, a));
+                            for c in 0..3 {
+                                g[c] += gb[c] - ga[c];
+                            }
+                        }
+                    }
+                }
+            }
+            for c in 0..3 {
+                l[c] += sigma_s[c] * light.intensity[c] * g[c];
+            }
+        }
+    }
+    (l, bad)
+}
+
+/// Which evaluation a piece needs for one light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    /// Homogeneous light paths in the global medium: `scatter::gamma`.
+    Global,
+    /// Light paths only through this bounded medium (and clear space): `gamma_bounded`.
+    Bounded,
+    /// Light paths through several media: per-node exact optical depth.
+    General,
+}
+
+fn classify(world: &World, id: MediumId, s: DVec3, xa: DVec3, xb: DVec3) -> Kind {
+    let media = &world.media;
+    let touched = |skip: Option<usize>| {
+        media.bounded.iter().enumerate().any(|(i, b)| {
+            Some(i) != skip
+                && bounding_sphere(&b.shape).is_none_or(|(c, r)| {
+                    triangle_point_distance([s, xa, xb], c) <= r * (1.0 + 1e-9) + 1e-9
+                })
+        })
+    };
+    match id {
+        MediumId::Global => {
+            if touched(None) {
+                Kind::General
+            } else {
+                Kind::Global
+            }
+        }
+        MediumId::Bounded(i) => {
+            let global_matters = media.global.as_ref().is_some_and(|g| g.kt() != [0.0; 3]);
+            if global_matters || touched(Some(i)) {
+                Kind::General
+            } else {
+                Kind::Bounded
+            }
+        }
+    }
+}
+
+struct PieceCtx<'a> {
+    world: &'a World,
+    o: DVec3,
+    w: DVec3,
+    s: DVec3,
+    piece: Piece,
+    tau_front: [f64; 3],
+    kind: Kind,
+    method: Method,
+    bounded: BoundedModel,
+    constant_r: Option<f64>,
+}
+
+impl PieceCtx<'_> {
+    /// ∫_a^b p V... without σs I: per channel, with the view transmittance from the camera.
+    fn gamma(&self, a: f64, b: f64) -> [f64; 3] {
+        let medium = self
+            .world
+            .media
+            .medium(self.piece.medium)
+            .expect("pieces carry a medium");
+        let (kt, phase) = (medium.kt(), medium.phase());
+        let mut out = [0.0; 3];
+        match self.kind {
+            Kind::Global => {
+                for c in 0..3 {
+                    if c > 0 && kt[c] == kt[c - 1] {
+                        // Same extinction as the previous channel: same Γ, other factor.
+                        out[c] = out[c - 1] * (self.tau_front[c - 1] - self.tau_front[c]).exp();
+                        continue;
+                    }
+                    let g =
+                        scatter::gamma(self.method, &phase, kt[c], self.o, self.w, a, b, self.s);
+                    out[c] = g * (-(self.tau_front[c] - kt[c] * self.piece.x_a)).exp();
+                }
+            }
+            Kind::Bounded => {
+                let MediumId::Bounded(i) = self.piece.medium else {
+                    unreachable!("bounded pieces have bounded media")
+                };
+                let shape = &self.world.media.bounded[i].shape;
+                let paper =
+                    self.method == Method::Taylor4 || self.bounded == BoundedModel::ConstantR;
+                let r_model = if paper {
+                    RModel::ConstantR(self.constant_r.unwrap_or_else(|| {
+                        let mid = self.o + 0.5 * (a + b) * self.w;
+                        shape.segment_length_inside(mid, self.s)
+                    }))
+                } else {
+                    RModel::Exact
+                };
+                for c in 0..3 {
+                    if c > 0 && kt[c] == kt[c - 1] {
+                        out[c] = out[c - 1] * (self.tau_front[c - 1] - self.tau_front[c]).exp();
+                        continue;
+                    }
+                    let g = scatter::gamma_bounded(
+                        self.method,
+                        &phase,
+                        kt[c],
+                        self.o,
+                        self.w,
+                        a,
+                        b,
+                        self.s,
+                        shape,
+                        self.piece.x_a,
+                        r_model,
+                    )
+                    .unwrap_or(f64::NAN);
+                    out[c] = g * (-self.tau_front[c]).exp();
+                }
+            }
+            Kind::General => {
+                let (nodes, weights): (&[f64], &[f64]) =
+                    if matches!(self.method, Method::Gl8 | Method::Gl8F32) {
+                        (
+                            &scatter::constants::GL8_NODES,
+                            &scatter::constants::GL8_WEIGHTS,
+                        )
+                    } else {
+                        (
+                            &scatter::constants::GL16_NODES,
+                            &scatter::constants::GL16_WEIGHTS,
+                        )
+                    };
+                let seg = Segment::new(0.0, self.o, self.w, a, b, self.s);
+                if !(seg.delta > 0.0) {
+                    return out;
+                }
+                let half = 0.5 * seg.delta;
+                for (&xn, &wt) in nodes.iter().zip(weights) {
+                    let phi = seg.phi_b + half * (1.0 + xn);
+                    let x = (seg.d + seg.h / phi.tan()).clamp(a, b);
+                    let point = self.o + x * self.w;
+                    let (sh, _) = (0.5 * phi).sin_cos();
+                    let wgt = sh * sh;
+                    let p = phase.eval_w(wgt, 1.0 - wgt);
+                    let tau_s = self.world.media.optical_depth(point, self.s);
+                    for c in 0..3 {
+                        let tau_o = self.tau_front[c] + kt[c] * (x - self.piece.x_a);
+                        out[c] += wt * p * (-(tau_s[c] + tau_o)).exp();
+                    }
+                }
+                for v in &mut out {
+                    *v *= half / seg.h;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// A bounding sphere of a shape (`None` for a polyhedron, whose extent is not known here).
+fn bounding_sphere(shape: &ConvexShape) -> Option<(DVec3, f64)> {
+    match shape {
+        ConvexShape::Box { min, max } => Some((0.5 * (*min + *max), 0.5 * (*max - *min).length())),
+        ConvexShape::Sphere { center, radius } => Some((*center, *radius)),
+        ConvexShape::Polyhedron { .. } => None,
+    }
+}
+
+/// Distance from `p` to the triangle `t` (closest-point by Voronoi regions of the triangle,
+/// Ericson, *Real-Time Collision Detection*, §5.1.5).
+fn triangle_point_distance(t: [DVec3; 3], p: DVec3) -> f64 {
+    let [a, b, c] = t;
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (p - (a + v * ab)).length();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (p - (a + w * ac)).length();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + w * (c - b))).length();
+    }
+    let den = va + vb + vc;
+    if !(den.abs() > 0.0) {
+        // Degenerate (collinear) triangle: nearest of its three edges.
+        let seg = |u: DVec3, v: DVec3| {
+            let d = v - u;
+            let t = if d.length_squared() > 0.0 {
+                ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p - (u + t * d)).length()
+        };
+        return seg(a, b).min(seg(b, c)).min(seg(a, c));
+    }
+    let (v, w) = (vb / den, vc / den);
+    (p - (a + v * ab + w * ac)).length()
+}
+
+/// The paper's constant R for a light: the mean over the medium's volume of the in-medium
+/// light path r_M(X) = |[X, S] ∩ M|, on a 12³ grid of cell centres of the bounding box
+/// (those inside the shape). `None` for a polyhedron (R is then taken per ray).
+fn volume_mean_r(shape: &ConvexShape, s: DVec3) -> Option<f64> {
+    let (lo, hi) = match shape {
+        ConvexShape::Box { min, max } => (*min, *max),
+        ConvexShape::Sphere { center, radius } => (
+            *center - DVec3::splat(*radius),
+            *center + DVec3::splat(*radius),
+        ),
+        ConvexShape::Polyhedron { .. } => return None,
+    };
+    const N: usize = 12;
+    let (mut sum, mut count) = (0.0, 0usize);
+    for i in 0..N {
+        for j in 0..N {
+            for k in 0..N {
+                let f = DVec3::new(i as f64, j as f64, k as f64) + DVec3::splat(0.5);
+                let x = lo + (hi - lo) * f / N as f64;
+                if shape.contains(x) {
+                    sum += shape.segment_length_inside(x, s);
+                    count += 1;
+                }
+            }
+        }
+    }
+    (count > 0).then(|| sum / count as f64)
+}

@@ -1,0 +1,205 @@
+//! The extinction field of a frame — one global medium and any number of bounded convex media —
+//! and the exact optical depths and medium segments along any ray or segment.
+//!
+//! **Rule for several media** (the one both CPU renderers implement, and the GPU mirrors):
+//! a point X belongs to the *first* listed bounded medium whose shape contains it; if none does,
+//! it belongs to the global medium (or to clear space when there is no global medium). So a
+//! bounded medium **replaces** the global medium inside it (it does not add to it), and where
+//! bounded media overlap, the earlier one in the list wins. Built-in scenes do not overlap
+//! bounded media; the rule only makes overlapping input well defined.
+//!
+//! The extinction field is then piecewise constant: kt(X) = kt of the medium owning X, and
+//! the optical depth of a segment [A, B] is τ(A, B) = Σ over its medium pieces of kt · length,
+//! per RGB channel, computed exactly from the shapes' ray intervals
+//! ([`scatter::ConvexShape::ray_interval`]).
+
+use glam::DVec3;
+use scatter::{ConvexShape, Medium};
+
+/// Which medium owns a piece of a ray.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MediumId {
+    /// The global medium (fills everything outside the bounded media).
+    Global,
+    /// The bounded medium at this index of [`MediaField::bounded`].
+    Bounded(usize),
+}
+
+/// A piece of a ray `origin + x·dir` owned by one medium: x ∈ [`x_a`, `x_b`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece {
+    /// Start, distance along the ray (scene units).
+    pub x_a: f64,
+    /// End, distance along the ray (scene units, may be +∞).
+    pub x_b: f64,
+    /// The owner.
+    pub medium: MediumId,
+}
+
+/// A bounded medium: a convex shape filled with a homogeneous medium.
+#[derive(Clone, Debug)]
+pub struct BoundedMedium {
+    /// The region, world units.
+    pub shape: ConvexShape,
+    /// What fills it.
+    pub medium: Medium,
+}
+
+/// The media of a frame.
+#[derive(Clone, Debug, Default)]
+pub struct MediaField {
+    /// The medium filling all space outside the bounded media; `None` is clear space.
+    pub global: Option<Medium>,
+    /// Bounded media, in priority order (the first containing a point owns it).
+    pub bounded: Vec<BoundedMedium>,
+}
+
+impl MediaField {
+    /// The medium of an owner, or `None` for clear space.
+    pub fn medium(&self, id: MediumId) -> Option<&Medium> {
+        match id {
+            MediumId::Global => self.global.as_ref(),
+            MediumId::Bounded(i) => Some(&self.bounded[i].medium),
+        }
+    }
+
+    /// Whether the field has no medium at all (nothing to integrate).
+    pub fn is_empty(&self) -> bool {
+        self.global.is_none() && self.bounded.is_empty()
+    }
+
+    /// Appends to `out` the pieces of the ray `origin + x·dir` (|dir| = 1) for x in
+    /// [`x0`, `x1`], in increasing x, each owned by one medium. Pieces of clear space (no global
+    /// medium) are left out; pieces of zero length are left out. `x1` may be +∞.
+    pub fn pieces(&self, origin: DVec3, dir: DVec3, x0: f64, x1: f64, out: &mut Vec<Piece>) {
+        self.for_each_piece(origin, dir, x0, x1, |p| out.push(p));
+    }
+
+    /// Calls `f` with each piece of [`MediaField::pieces`], in order, without allocating when
+    /// there are at most 16 bounded media.
+    pub fn for_each_piece(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        x0: f64,
+        x1: f64,
+        mut f: impl FnMut(Piece),
+    ) {
+        if !(x1 > x0) {
+            return;
+        }
+        const EMPTY: (f64, f64) = (f64::INFINITY, f64::NEG_INFINITY);
+        let n = self.bounded.len();
+        let mut stack_ivs = [EMPTY; 16];
+        let mut heap_ivs;
+        let ivs: &mut [(f64, f64)] = if n <= 16 {
+            &mut stack_ivs[..n]
+        } else {
+            heap_ivs = vec![EMPTY; n];
+            &mut heap_ivs
+        };
+        // Intervals of every bounded medium, clipped to [x0, x1].
+        let mut any = false;
+        for (iv, b) in ivs.iter_mut().zip(&self.bounded) {
+            if let Some((a, c)) = b.shape.ray_interval(origin, dir) {
+                let (a, c) = (a.max(x0), c.min(x1));
+                if c > a {
+                    any = true;
+                    *iv = (a, c);
+                }
+            }
+        }
+        if !any {
+            if self.global.is_some() {
+                f(Piece {
+                    x_a: x0,
+                    x_b: x1,
+                    medium: MediumId::Global,
+                });
+            }
+            return;
+        }
+        // Sweep the breakpoints in order; each elementary interval is owned by the first
+        // medium whose interval covers it.
+        let mut stack_cuts = [0.0f64; 34];
+        let mut heap_cuts;
+        let cuts: &mut [f64] = if n <= 16 {
+            &mut stack_cuts[..2 * n + 2]
+        } else {
+            heap_cuts = vec![0.0; 2 * n + 2];
+            &mut heap_cuts
+        };
+        let mut m = 0;
+        for v in std::iter::once(x0)
+            .chain(
+                ivs.iter()
+                    .filter(|iv| iv.1 > iv.0)
+                    .flat_map(|iv| [iv.0, iv.1]),
+            )
+            .chain(std::iter::once(x1))
+        {
+            cuts[m] = v;
+            m += 1;
+        }
+        let cuts = &mut cuts[..m];
+        cuts.sort_unstable_by(f64::total_cmp);
+        let mut pending: Option<Piece> = None;
+        for i in 0..m - 1 {
+            let (a, c) = (cuts[i], cuts[i + 1]);
+            if !(c > a) {
+                continue;
+            }
+            let owner = ivs
+                .iter()
+                .position(|&(s, e)| s <= a && c <= e)
+                .map(MediumId::Bounded)
+                .or(self.global.as_ref().map(|_| MediumId::Global));
+            let Some(medium) = owner else {
+                if let Some(p) = pending.take() {
+                    f(p);
+                }
+                continue;
+            };
+            match &mut pending {
+                Some(last) if last.medium == medium && last.x_b == a => last.x_b = c,
+                _ => {
+                    if let Some(p) = pending.take() {
+                        f(p);
+                    }
+                    pending = Some(Piece {
+                        x_a: a,
+                        x_b: c,
+                        medium,
+                    });
+                }
+            }
+        }
+        if let Some(p) = pending {
+            f(p);
+        }
+    }
+
+    /// The optical depth τ per RGB channel of the segment [`a`, `b`] (exact, see the module
+    /// documentation).
+    pub fn optical_depth(&self, a: DVec3, b: DVec3) -> [f64; 3] {
+        let d = b - a;
+        let len = d.length();
+        if !(len > 0.0) {
+            return [0.0; 3];
+        }
+        let dir = d / len;
+        let mut tau = [0.0; 3];
+        self.for_each_piece(a, dir, 0.0, len, |p| {
+            let kt = self.medium(p.medium).map_or([0.0; 3], Medium::kt);
+            for c in 0..3 {
+                tau[c] += kt[c] * (p.x_b - p.x_a);
+            }
+        });
+        tau
+    }
+
+    /// The optical depth of the ray `origin + x·dir` from x = 0 to `x`, per channel.
+    pub fn optical_depth_along(&self, origin: DVec3, dir: DVec3, x: f64) -> [f64; 3] {
+        self.optical_depth(origin, origin + x * dir)
+    }
+}

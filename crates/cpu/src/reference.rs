@@ -1,0 +1,211 @@
+//! The ground-truth reference renderer: ray casting in BVHs, exact hard shadows, and the
+//! single-scattering integral along each view ray estimated by stratified **equiangular
+//! sampling** toward each light (Kulla & Fajardo, "Importance Sampling Techniques for Path
+//! Tracing in Participating Media", EGSR 2012), with an exact shadow ray and exact optical
+//! depths at every sample. It knows nothing of shadow planes.
+//!
+//! For one light and one media piece [x_a, x_b] of the view ray (crate documentation), with
+//! d = (S − O)·ω and h the distance from S to the view line, the substitution x = d + h tan θ
+//! gives dx / r² = dθ / h (MATH.md §3), so
+//!
+//! ```text
+//! ∫ σs I p V T_S T_O / r² dx = (σs I / h) ∫_{θ_a}^{θ_b} p V T_S T_O dθ,
+//! θ_a = atan((x_a − d)/h), θ_b = atan((x_b − d)/h) (π/2 for x_b = ∞).
+//! ```
+//!
+//! Sampling θ uniformly is the equiangular pdf of Kulla & Fajardo: the 1/r² singularity is
+//! removed, and what is left is bounded (p ≤ its peak, V, T ≤ 1). The θ range is cut into
+//! M = `spp`/2 equal strata with **two** independent uniform samples in each. The two
+//! interleaved half-estimates A (first sample of every stratum) and B (second) are independent,
+//! unbiased and identically distributed, so E[(A − B)²] = 2 Var(A) and the variance of the
+//! estimate (A + B)/2 is estimated without bias by (A − B)²/4. Summed over pixels this gives
+//! the image's own **noise estimate**: the expected relative RMSE of the image against the
+//! exact integral, sqrt(Σ (A − B)²/4 / Σ L²) ([`ReferenceOutput::relative_noise`]).
+//!
+//! Stratification makes the integral near-noiseless where V is smooth along the ray (the error
+//! falls as M^{-3/2}); pixels whose ray crosses a shadow boundary keep an error of order
+//! 1/M of their in-scattering. The surface term and the ambient fog are evaluated exactly
+//! (they are closed forms of the radiance model), so they add no noise. `spp` counts samples
+//! per light per media piece of each view ray; anti-aliasing is deliberately absent (one
+//! primary ray through each pixel centre, as in the analytic renderer), so images compare per
+//! pixel.
+//!
+//! Determinism: sample k of pixel (x, y) is drawn from a PCG stream seeded by
+//! (`seed`, pixel index), so an image depends only on the scene, the size, `spp` and `seed`,
+//! not on the number of threads. Rows are rendered in parallel with rayon.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+
+use crate::image::Image;
+use crate::world::World;
+
+/// Options of the reference renderer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferenceOptions {
+    /// Samples of the in-scattering integral per light per media piece of each view ray
+    /// (even, ≥ 2; odd values are rounded up). Default 256.
+    pub spp: u32,
+    /// Seed of the sample streams. Default 0.
+    pub seed: u64,
+}
+
+impl Default for ReferenceOptions {
+    fn default() -> Self {
+        ReferenceOptions { spp: 256, seed: 0 }
+    }
+}
+
+/// What the reference renderer returns.
+#[derive(Clone, Debug)]
+pub struct ReferenceOutput {
+    /// The estimate of the radiance model per pixel.
+    pub image: Image,
+    /// Per pixel and channel, the estimated standard error of `image` (sqrt of (A − B)²/4, see
+    /// the module documentation). Noisy per pixel; meaningful summed over many pixels.
+    pub std_error: Image,
+    /// Estimated relative RMSE of `image` against the exact radiance model:
+    /// sqrt(Σ std_error² / Σ image²) over all pixels and channels.
+    pub relative_noise: f64,
+    /// The sample count actually used.
+    pub spp: u32,
+}
+
+/// Renders `world` at `width` × `height` with the reference integrator. `progress` is called
+/// with the number of rows finished so far (from worker threads, in no particular order).
+pub fn render(
+    world: &World,
+    width: usize,
+    height: usize,
+    options: &ReferenceOptions,
+    progress: &(dyn Fn(usize) + Sync),
+) -> ReferenceOutput {
+    let spp = options.spp.max(2).div_ceil(2) * 2;
+    let done = AtomicUsize::new(0);
+    let rows: Vec<(Vec<[f32; 3]>, Vec<[f32; 3]>)> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            let mut row = Vec::with_capacity(width);
+            let mut err = Vec::with_capacity(width);
+            for x in 0..width {
+                let index = (y * width + x) as u64;
+                let mut rng = Pcg64Mcg::seed_from_u64(
+                    options.seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15),
+                );
+                let (l, var) = pixel(world, x, y, width, height, spp, &mut rng);
+                row.push(l.map(|v| v as f32));
+                err.push(var.map(|v| v.sqrt() as f32));
+            }
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+            (row, err)
+        })
+        .collect();
+    let mut image = Image::new(width, height);
+    let mut std_error = Image::new(width, height);
+    for (y, (row, err)) in rows.into_iter().enumerate() {
+        image.rgb[y * width..(y + 1) * width].copy_from_slice(&row);
+        std_error.rgb[y * width..(y + 1) * width].copy_from_slice(&err);
+    }
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for (p, e) in image.rgb.iter().zip(&std_error.rgb) {
+        for c in 0..3 {
+            num += (e[c] as f64).powi(2);
+            den += (p[c] as f64).powi(2);
+        }
+    }
+    let relative_noise = if num == 0.0 { 0.0 } else { (num / den).sqrt() };
+    ReferenceOutput {
+        image,
+        std_error,
+        relative_noise,
+        spp,
+    }
+}
+
+/// Radiance and its estimated variance (per channel) of one pixel.
+fn pixel(
+    world: &World,
+    x: usize,
+    y: usize,
+    width: usize,
+    height: usize,
+    spp: u32,
+    rng: &mut Pcg64Mcg,
+) -> ([f64; 3], [f64; 3]) {
+    let ray = world
+        .camera
+        .primary_ray(x as u32, y as u32, width as u32, height as u32);
+    let (o, w) = (ray.origin, ray.direction);
+    let hit = world.closest_hit(o, w);
+    let x_end = hit.map_or(f64::INFINITY, |h| h.t);
+    let pieces = world.view_pieces(o, w, x_end);
+    let mut l = world.ambient_fog(&pieces);
+    if let Some(hit) = &hit {
+        let surf = world.surface_radiance(hit, w);
+        let tau = World::view_depth(&pieces, &world.media);
+        for c in 0..3 {
+            l[c] += surf[c] * (-tau[c]).exp();
+        }
+    }
+    let mut var = [0.0; 3];
+    let strata = (spp / 2) as usize;
+    for (li, light) in world.lights.iter().enumerate() {
+        let s = light.position;
+        let v = s - o;
+        let d = v.dot(w);
+        let h = v.cross(w).length().max(scatter::H_MIN);
+        for (piece, tau_front) in &pieces {
+            let Some(medium) = world.media.medium(piece.medium) else {
+                continue;
+            };
+            let (kt, sigma_s, phase) = (medium.kt(), medium.sigma_s(), medium.phase());
+            let theta_a = (piece.x_a - d).atan2(h);
+            let theta_b = if piece.x_b.is_infinite() {
+                std::f64::consts::FRAC_PI_2
+            } else {
+                (piece.x_b - d).atan2(h)
+            };
+            let width_theta = theta_b - theta_a;
+            if !(width_theta > 0.0) {
+                continue;
+            }
+            // The two half-estimates A and B of ∫ p V T_S T_O dθ.
+            let mut est = [[0.0f64; 3]; 2];
+            for k in 0..strata {
+                for half in est.iter_mut() {
+                    let u: f64 = rng.random();
+                    let theta = theta_a + width_theta * (k as f64 + u) / strata as f64;
+                    // Rounding of tan may step just outside the piece: clamp, keeping the weight.
+                    let xs = (d + h * theta.tan()).clamp(piece.x_a, piece.x_b);
+                    if !xs.is_finite() {
+                        continue;
+                    }
+                    let point = o + xs * w;
+                    if world.occluded(li, point) {
+                        continue;
+                    }
+                    let to_x = point - s;
+                    let r = to_x.length();
+                    let cos_alpha = if r > 0.0 { -(to_x / r).dot(w) } else { 1.0 };
+                    let p = phase.eval(cos_alpha);
+                    let tau_s = world.media.optical_depth(point, s);
+                    for c in 0..3 {
+                        let tau_o = tau_front[c] + kt[c] * (xs - piece.x_a);
+                        half[c] += p * (-(tau_s[c] + tau_o)).exp();
+                    }
+                }
+            }
+            let scale = width_theta / strata as f64 / h;
+            for c in 0..3 {
+                let k = sigma_s[c] * light.intensity[c] * scale;
+                let (a, b) = (est[0][c] * k, est[1][c] * k);
+                l[c] += 0.5 * (a + b);
+                var[c] += 0.25 * (a - b) * (a - b);
+            }
+        }
+    }
+    (l, var)
+}

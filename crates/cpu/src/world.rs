@@ -1,0 +1,326 @@
+//! A frame prepared for ray casting: the drawn triangles and the shadow casters in BVHs, the
+//! media field, the lights, and the parts of the radiance model (crate documentation) that are
+//! closed forms shared by both renderers — primary hits, media pieces, the ambient fog term
+//! and Blinn–Phong surface radiance with exact hard shadows and medium attenuation.
+
+use std::sync::Arc;
+
+use glam::DVec3;
+use scene::{Frame, Material};
+
+use crate::media::{BoundedMedium, MediaField, Piece};
+use crate::rays::Triangles;
+
+/// Relative offset used to leave a surface along a shadow ray or to stop short of it: rays
+/// start `SURFACE_EPS · (1 + |P|)` away from the point they leave, which is far above f32
+/// vertex rounding (~6e−8 relative) and far below any feature of the built-in scenes.
+pub const SURFACE_EPS: f64 = 1e-5;
+
+/// One light of a prepared frame.
+#[derive(Debug)]
+pub struct WorldLight {
+    /// Position S, world units.
+    pub position: DVec3,
+    /// RGB radiant intensity I (W/sr).
+    pub intensity: [f64; 3],
+    /// The spot's open-cone caster, if the light is a spot (shadows only this light).
+    pub(crate) cone: Option<Triangles>,
+    /// The cone caster for silhouettes (analytic renderer).
+    pub(crate) cone_caster: Option<geometry::silhouette::Caster>,
+}
+
+/// The closest drawn surface along a ray.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceHit {
+    /// Distance along the ray.
+    pub t: f64,
+    /// The hit point.
+    pub point: DVec3,
+    /// Unit geometric normal, turned toward the ray's origin.
+    pub normal: DVec3,
+    /// The surface material.
+    pub material: Material,
+}
+
+/// A frame prepared for the CPU renderers.
+pub struct World {
+    /// The camera.
+    pub camera: scene::Camera,
+    /// The media.
+    pub media: MediaField,
+    /// The lights.
+    pub lights: Vec<WorldLight>,
+    /// Drawn triangles.
+    pub(crate) visible: Option<Triangles>,
+    /// Materials of the drawn objects, indexed by [`Triangles::owner`].
+    pub(crate) materials: Vec<Material>,
+    /// Shadow casters shared by every light (objects with `casts_shadow`).
+    pub(crate) casters: Option<Triangles>,
+    /// Casters for silhouettes (objects with `casts_shadow` and a valid mesh), with whether
+    /// the object is drawn.
+    pub(crate) shadow_casters: Vec<(geometry::silhouette::Caster, bool)>,
+    /// Things of the frame the CPU renderers do not reproduce, and say so.
+    pub notes: Vec<String>,
+}
+
+impl World {
+    /// Prepares a frame: builds the BVHs of drawn objects and of shadow casters.
+    pub fn new(frame: &Frame) -> World {
+        let mut notes = Vec::new();
+        let drawn: Vec<(Arc<geometry::Mesh>, u32)> = frame
+            .objects
+            .iter()
+            .filter(|o| o.visible)
+            .enumerate()
+            .map(|(i, o)| (Arc::clone(&o.mesh), i as u32))
+            .collect();
+        let materials = frame
+            .objects
+            .iter()
+            .filter(|o| o.visible)
+            .map(|o| o.material)
+            .collect();
+        let casters_owned: Vec<(Arc<geometry::Mesh>, u32)> = frame
+            .objects
+            .iter()
+            .filter(|o| o.casts_shadow)
+            .enumerate()
+            .map(|(i, o)| (Arc::clone(&o.mesh), i as u32))
+            .collect();
+        let mut shadow_casters = Vec::new();
+        for o in frame.objects.iter().filter(|o| o.casts_shadow) {
+            match geometry::silhouette::Caster::new(&o.mesh, glam::Mat4::IDENTITY) {
+                Ok(c) => shadow_casters.push((c, o.visible)),
+                Err(e) => notes.push(format!(
+                    "object '{}': not usable for silhouettes ({e}); the analytic renderer \
+                     draws no volumetric shadow for it",
+                    o.name
+                )),
+            }
+        }
+        let lights = frame
+            .lights
+            .iter()
+            .map(|l| {
+                let cone_mesh = l.spot.as_ref().map(|s| {
+                    if s.soft_edge > 0.0 {
+                        notes.push(format!(
+                            "light '{}': the spot's soft edge ({:.2}°) is ignored by the CPU \
+                             renderers; the open-cone caster is the spot's hard boundary",
+                            l.name,
+                            s.soft_edge.to_degrees()
+                        ));
+                    }
+                    Arc::clone(&s.caster)
+                });
+                let cone_caster = cone_mesh.as_ref().and_then(|m| {
+                    geometry::silhouette::Caster::new(m, glam::Mat4::IDENTITY)
+                        .map_err(|e| {
+                            notes.push(format!(
+                                "light '{}': spot cone not usable for silhouettes ({e})",
+                                l.name
+                            ))
+                        })
+                        .ok()
+                });
+                WorldLight {
+                    position: l.position,
+                    intensity: l.intensity.to_array(),
+                    cone: cone_mesh
+                        .as_ref()
+                        .and_then(|m| Triangles::new(&[(Arc::clone(m), 0)])),
+                    cone_caster,
+                }
+            })
+            .collect();
+        World {
+            camera: frame.camera.clone(),
+            media: MediaField {
+                global: frame.medium.clone(),
+                bounded: frame
+                    .media
+                    .iter()
+                    .map(|m| BoundedMedium {
+                        shape: m.shape.clone(),
+                        medium: m.medium.clone(),
+                    })
+                    .collect(),
+            },
+            lights,
+            visible: Triangles::new(&drawn),
+            materials,
+            casters: Triangles::new(&casters_owned),
+            shadow_casters,
+            notes,
+        }
+    }
+
+    /// The closest drawn surface hit by the ray `origin + t·dir` (|dir| = 1), t > 0.
+    pub fn closest_hit(&self, origin: DVec3, dir: DVec3) -> Option<SurfaceHit> {
+        let tris = self.visible.as_ref()?;
+        let (t, tri) = tris.closest(origin, dir, 0.0, f64::INFINITY)?;
+        let mut normal = tris.normal(tri);
+        if normal.dot(dir) > 0.0 {
+            normal = -normal;
+        }
+        Some(SurfaceHit {
+            t,
+            point: origin + t * dir,
+            normal,
+            material: self.materials[tris.owner(tri) as usize],
+        })
+    }
+
+    /// Whether the segment from `x` to light `light` is blocked by a caster of that light
+    /// (V_S(X) = 0). `x` is a point in space (not on a surface).
+    pub fn occluded(&self, light: usize, x: DVec3) -> bool {
+        let l = &self.lights[light];
+        let v = l.position - x;
+        let dist = v.length();
+        if !(dist > 0.0) {
+            return false;
+        }
+        let dir = v / dist;
+        // Stop short of the light by a relative epsilon: the spot's cone passes close to it.
+        let tmax = dist * (1.0 - 1e-9);
+        self.casters
+            .as_ref()
+            .is_some_and(|c| c.occluded(x, dir, 0.0, tmax))
+            || l.cone
+                .as_ref()
+                .is_some_and(|c| c.occluded(x, dir, 0.0, tmax))
+    }
+
+    /// Shadow ray from a surface point: leaves the surface along its (viewer-side) normal.
+    pub fn surface_occluded(&self, light: usize, hit: &SurfaceHit) -> bool {
+        let eps = SURFACE_EPS * (1.0 + hit.point.abs().max_element());
+        self.occluded(light, hit.point + eps * hit.normal)
+    }
+
+    /// The number of shadow volumes containing the point `x` for light `light`: the number of
+    /// light-facing caster triangles crossed by the segment [x, S] (see [`crate::analytic`]).
+    pub fn shadow_count(&self, light: usize, x: DVec3) -> u32 {
+        let l = &self.lights[light];
+        let v = l.position - x;
+        let dist = v.length();
+        if !(dist > 0.0) {
+            return 0;
+        }
+        let dir = v / dist;
+        let tmax = dist * (1.0 - 1e-9);
+        let count = |tris: &Triangles| tris.count_facing(x, dir, tmax, l.position);
+        self.casters.as_ref().map_or(0, count) + l.cone.as_ref().map_or(0, count)
+    }
+
+    /// The surface radiance at a hit seen from direction `-dir`: Σ_lights
+    /// `Material::reflect(n, l, v)` · I · T(S, P) / r², for lights not shadowed at P.
+    pub fn surface_radiance(&self, hit: &SurfaceHit, dir: DVec3) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        let v = -dir;
+        for (i, light) in self.lights.iter().enumerate() {
+            let to_light = light.position - hit.point;
+            let r2 = to_light.length_squared();
+            if !(r2 > 0.0) {
+                continue;
+            }
+            let l = to_light / r2.sqrt();
+            let f = hit.material.reflect(hit.normal, l, v);
+            if f == DVec3::ZERO || self.surface_occluded(i, hit) {
+                continue;
+            }
+            let tau = self.media.optical_depth(hit.point, light.position);
+            for c in 0..3 {
+                out[c] += f[c] * light.intensity[c] * (-tau[c]).exp() / r2;
+            }
+        }
+        out
+    }
+
+    /// The media pieces of the view ray from the camera up to `x_end` (∞ for a miss), with the
+    /// optical depth from the camera to each piece's start.
+    pub fn view_pieces(&self, origin: DVec3, dir: DVec3, x_end: f64) -> Vec<(Piece, [f64; 3])> {
+        let mut out = Vec::new();
+        let mut tau = [0.0; 3];
+        // Gaps between pieces are clear space (no global medium): τ does not change there.
+        self.media.for_each_piece(origin, dir, 0.0, x_end, |p| {
+            out.push((p, tau));
+            let kt = self.media.medium(p.medium).map_or([0.0; 3], |m| m.kt());
+            for c in 0..3 {
+                tau[c] += kt[c] * (p.x_b - p.x_a);
+            }
+        });
+        out
+    }
+
+    /// The ambient fog term Σ_pieces A · T(O, x_a) · (1 − e^{−kt (x_b − x_a)}) of a view ray.
+    pub fn ambient_fog(&self, pieces: &[(Piece, [f64; 3])]) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (p, tau) in pieces {
+            let Some(m) = self.media.medium(p.medium) else {
+                continue;
+            };
+            let (a, kt) = (m.ambient(), m.kt());
+            for c in 0..3 {
+                if a[c] == 0.0 {
+                    continue;
+                }
+                let len = p.x_b - p.x_a;
+                let absorbed = if len.is_infinite() {
+                    if kt[c] > 0.0 { 1.0 } else { 0.0 }
+                } else {
+                    -(-kt[c] * len).exp_m1()
+                };
+                out[c] += a[c] * (-tau[c]).exp() * absorbed;
+            }
+        }
+        out
+    }
+
+    /// Optical depth from the camera to the end of the last piece (the surface's
+    /// transmittance exponent), per channel.
+    pub fn view_depth(pieces: &[(Piece, [f64; 3])], media: &MediaField) -> [f64; 3] {
+        match pieces.last() {
+            None => [0.0; 3],
+            Some((p, tau)) => {
+                let kt = media.medium(p.medium).map_or([0.0; 3], |m| m.kt());
+                let len = p.x_b - p.x_a;
+                std::array::from_fn(|c| tau[c] + kt[c] * len)
+            }
+        }
+    }
+}
+
+impl World {
+    /// The flip surfaces of light `light` ([`crate::flips`]): the shadow planes of every
+    /// caster's silhouette (`geometry`), plus the light-facing triangles of casters that are not
+    /// drawn (the spot's open cone). Casters whose mesh is not a valid edge-manifold are
+    /// skipped and reported in [`World::notes`] by [`World::new`].
+    pub fn flip_surfaces(&self, light: usize) -> Vec<crate::flips::Flip> {
+        use crate::flips::Flip;
+        let s = self.lights[light].position;
+        let mut out = Vec::new();
+        let mut planes = Vec::new();
+        let mut add = |caster: &geometry::silhouette::Caster, drawn: bool, id: u32| {
+            let sil = caster.silhouette(s);
+            planes.clear();
+            geometry::shadow::shadow_planes(caster, &sil, id, &mut planes);
+            out.extend(planes.iter().map(|&p| Flip::Quad(p)));
+            if !drawn {
+                let mesh = caster.world_mesh();
+                for (t, &facing) in sil.facing.iter().enumerate() {
+                    if facing {
+                        let p = mesh.triangles[t].map(|i| mesh.positions[i as usize].as_dvec3());
+                        out.push(Flip::Tri { p, light: s });
+                    }
+                }
+            }
+        };
+        for (i, (caster, drawn)) in self.shadow_casters.iter().enumerate() {
+            add(caster, *drawn, i as u32);
+        }
+        if let Some(cone) = &self.lights[light].cone_caster {
+            add(cone, false, u32::MAX);
+        }
+        out
+    }
+}

@@ -19,3 +19,14 @@ pub mod primitives;
 pub use load::{GltfMesh, MeshError, load_gltf, load_obj, load_obj_bytes};
 pub use mesh::{Aabb, Mesh, MeshDataError};
 pub use primitives::PrimitiveError;
+pub mod topology;
+pub use topology::{Component, Edge, EdgeKind, NO_TWIN, Topology, TopologyError};
+pub mod bvh;
+pub mod shadow;
+pub mod silhouette;
+pub use bvh::{Hit, TriangleBvh};
+pub use shadow::{
+    Crossing, MeshedPlane, ShadowPlane, plane_crossings, shadow_caps, shadow_planes,
+    sort_back_to_front,
+};
+pub use silhouette::{Caster, Silhouette, SilhouetteCache, SilhouetteEdge, SilhouetteLoop};

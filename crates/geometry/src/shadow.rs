@@ -1,0 +1,372 @@
+//! Shadow planes and caps from silhouettes; ordering, facing, culling, meshing, and the
+//! crossings of a ray with a set of shadow planes.
+//!
+//! **Shadow plane** (Biri et al. 2006, §5.1.3; the geometry of stencil shadow volumes, Crow
+//! 1977): for a silhouette edge a → b (oriented as in [`crate::silhouette`]) and the light S,
+//! the semi-infinite quad with corners A, B, B + ∞(B − S), A + ∞(A − S). Its normal
+//! n = (A − S) × (B − S) / |…| points to the unshadowed (lit) side. In homogeneous coordinates
+//! the far corners are the directions (B − S, 0) and (A − S, 0); [`ShadowPlane::quad`] lists
+//! the corners B, A, A∞, B∞, counter-clockwise seen from the lit side (front face = lit side).
+//!
+//! **Caps** for a z-fail surface-shadow pass (Everitt & Kilgard 2002): the front cap is the
+//! light-facing triangles as they are (front faces toward S, out of the volume); the back cap
+//! is the same triangles projected to infinity from S, (p − S, 0), with reversed winding (front
+//! faces away from S). For a closed mesh this is equivalent to the classic back cap made of the
+//! non-light-facing triangles (they cover the same directions); for an open mesh only this
+//! choice closes the volume bounded by the silhouette of [`crate::silhouette`].
+//!
+//! **Order** (§5.1.4): the key of a plane for camera O is the cosine of the angle between
+//! S → O and S → M, M the edge's midpoint. Along any view ray the points' angle from S → O
+//! grows monotonically, so rendering by *ascending* key is back to front.
+//!
+//! **Culling** (§5.2): [`ShadowPlane::can_cut`] is an exact separating-axis test between the
+//! semi-infinite quad and an axis-aligned box (face normals of both, and the cross products of
+//! the box axes with the quad's edge directions AB, A − S, B − S); a plane is culled only when
+//! the box lies entirely outside it.
+//!
+//! **Meshed planes** (§5.1.5): [`ShadowPlane::meshed`] subdivides the quad along the light
+//! direction, with rows at distances from S growing geometrically (finer near the light, where
+//! the 1/r² falloff varies fastest), optionally ending with a row at infinity (w = 0). The
+//! silhouette edge itself is not subdivided, as the paper advises.
+//!
+//! **Crossings** ([`plane_crossings`]): all crossings of a ray O + tD, t in [t_min, t_max], with
+//! the quads, sorted by t, each entering shadow (the ray runs against the plane normal) or
+//! leaving it. Evaluated in f64 relative to S with signed-volume (Plücker) edge tests; the test
+//! on the ray line S → A is one expression shared, with opposite signs, by the two planes that
+//! meet there, so a ray through a silhouette vertex's line is counted on exactly one of them
+//! (watertight), except when it lies exactly on that line.
+
+use glam::{DVec3, Vec3, Vec4};
+
+use crate::mesh::Aabb;
+use crate::silhouette::{Caster, Silhouette};
+
+/// One shadow plane (see the module doc). Positions are world units, f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowPlane {
+    /// First edge endpoint A (the silhouette edge runs A → B).
+    pub a: DVec3,
+    /// Second edge endpoint B.
+    pub b: DVec3,
+    /// The light S.
+    pub light: DVec3,
+    /// Unit normal (A − S) × (B − S) / |…|, pointing to the unshadowed side.
+    pub normal: DVec3,
+    /// Vertex indices of A and B in the caster's mesh.
+    pub vertices: [u32; 2],
+    /// The caster's id, as given to [`shadow_planes`].
+    pub caster: u32,
+}
+
+/// How a ray crosses a shadow plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crossing {
+    /// Ray parameter of the crossing point O + tD.
+    pub t: f64,
+    /// Index of the plane in the slice given to [`plane_crossings`].
+    pub plane: u32,
+    /// True when the ray enters shadow here (it runs against the plane normal).
+    pub entering: bool,
+}
+
+/// A shadow plane subdivided for per-vertex evaluation (see [`ShadowPlane::meshed`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshedPlane {
+    /// Vertices in homogeneous world coordinates: rows of two, (A_i, B_i), from the edge
+    /// outward; the last row has w = 0 when extended to infinity.
+    pub vertices: Vec<Vec4>,
+    /// Triangles, counter-clockwise seen from the lit side, as indices into `vertices`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// The shadow planes of one caster's silhouette, appended to `out`, tagged with `caster_id`.
+pub fn shadow_planes(
+    caster: &Caster,
+    silhouette: &Silhouette,
+    caster_id: u32,
+    out: &mut Vec<ShadowPlane>,
+) {
+    let s = silhouette.light;
+    out.reserve(silhouette.edges.len());
+    for e in &silhouette.edges {
+        let [ia, ib] = e.vertices;
+        let (a, b) = (caster.position(ia), caster.position(ib));
+        let n = (a - s).cross(b - s);
+        let len = n.length();
+        // A silhouette edge has a triangle that strictly faces S, so S is off the edge's line
+        // and n ≠ 0 in exact arithmetic; f64 underflow is the only way to get zero here.
+        if len > 0.0 && len.is_finite() {
+            out.push(ShadowPlane {
+                a,
+                b,
+                light: s,
+                normal: n / len,
+                vertices: [ia, ib],
+                caster: caster_id,
+            });
+        }
+    }
+}
+
+/// The front and back caps of one caster's shadow volume as homogeneous triangles (see the
+/// module doc), appended to `front` and `back`.
+pub fn shadow_caps(
+    caster: &Caster,
+    silhouette: &Silhouette,
+    front: &mut Vec<[Vec4; 3]>,
+    back: &mut Vec<[Vec4; 3]>,
+) {
+    let s = silhouette.light;
+    let mesh = caster.world_mesh();
+    for (t, &f) in silhouette.facing.iter().enumerate() {
+        if !f {
+            continue;
+        }
+        let [a, b, c] = mesh.triangles[t].map(|i| mesh.positions[i as usize]);
+        front.push([a, b, c].map(|p| p.extend(1.0)));
+        let far = |p: Vec3| (p.as_dvec3() - s).as_vec3().extend(0.0);
+        back.push([far(a), far(c), far(b)]);
+    }
+}
+
+/// Sorts planes back to front for a camera at `camera` (ascending [`ShadowPlane::order_key`]).
+pub fn sort_back_to_front(planes: &mut [ShadowPlane], camera: DVec3) {
+    planes.sort_by(|p, q| p.order_key(camera).total_cmp(&q.order_key(camera)));
+}
+
+impl ShadowPlane {
+    /// The four corners B, A, A∞, B∞ in homogeneous coordinates (far corners with w = 0),
+    /// counter-clockwise seen from the lit side (the side `normal` points to).
+    pub fn quad(&self) -> [Vec4; 4] {
+        let (a, b) = (self.a.as_vec3(), self.b.as_vec3());
+        [
+            b.extend(1.0),
+            a.extend(1.0),
+            (self.a - self.light).as_vec3().extend(0.0),
+            (self.b - self.light).as_vec3().extend(0.0),
+        ]
+    }
+
+    /// The paper's back-to-front order key for a camera at `camera`: cos(S→O, S→M), M the
+    /// edge midpoint (§5.1.4). Render in ascending order.
+    pub fn order_key(&self, camera: DVec3) -> f64 {
+        let so = camera - self.light;
+        let sm = 0.5 * (self.a + self.b) - self.light;
+        let denom = so.length() * sm.length();
+        if denom > 0.0 { so.dot(sm) / denom } else { 1.0 }
+    }
+
+    /// True when a camera at `camera` sees the plane's front face (the camera is on the lit
+    /// side of the plane's supporting plane).
+    pub fn faces_camera(&self, camera: DVec3) -> bool {
+        self.normal.dot(camera - self.light) > 0.0
+    }
+
+    /// False only when the quad cannot meet the box (exact separating-axis test; see the
+    /// module doc).
+    pub fn can_cut(&self, bounds: &Aabb) -> bool {
+        if bounds.is_empty() {
+            return false;
+        }
+        let c = bounds.center().as_dvec3();
+        let h = bounds.half_extents().as_dvec3();
+        // Work relative to the box centre.
+        let a = self.a - c;
+        let b = self.b - c;
+        let da = self.a - self.light;
+        let db = self.b - self.light;
+        let ab = self.b - self.a;
+        let separated = |axis: DVec3| -> bool {
+            if axis.length_squared() == 0.0 {
+                return false;
+            }
+            let r = h.x * axis.x.abs() + h.y * axis.y.abs() + h.z * axis.z.abs();
+            let (pa, pb) = (a.dot(axis), b.dot(axis));
+            let (ka, kb) = (da.dot(axis), db.dot(axis));
+            let mut lo = pa.min(pb);
+            let mut hi = pa.max(pb);
+            if ka > 0.0 || kb > 0.0 {
+                hi = f64::INFINITY;
+            }
+            if ka < 0.0 || kb < 0.0 {
+                lo = f64::NEG_INFINITY;
+            }
+            lo > r || hi < -r
+        };
+        let normal = da.cross(db);
+        if separated(normal) {
+            return false;
+        }
+        for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
+            if separated(axis)
+                || separated(axis.cross(ab))
+                || separated(axis.cross(da))
+                || separated(axis.cross(db))
+            {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// The quad subdivided along the light direction into `rows` bands: row i of vertices lies
+    /// at parameter k_i = ratio^i − 1 beyond the edge (A + k_i (A − S), B + k_i (B − S)), with
+    /// `ratio` chosen so the last finite row reaches `far` times the edge's distance from S;
+    /// with `to_infinity`, a final row at infinity (w = 0) closes the plane. `rows` ≥ 1 and
+    /// `far` > 1; out-of-range values are clamped to those bounds.
+    pub fn meshed(&self, rows: u32, far: f64, to_infinity: bool) -> MeshedPlane {
+        let rows = rows.max(1);
+        let far = if far.is_finite() && far > 1.0 {
+            far
+        } else {
+            2.0
+        };
+        let ratio = far.powf(1.0 / rows as f64);
+        let (sa, sb) = (self.a - self.light, self.b - self.light);
+        let mut vertices = Vec::with_capacity(2 * rows as usize + 4);
+        let mut scale = 1.0;
+        for _ in 0..=rows {
+            vertices.push((self.light + scale * sa).as_vec3().extend(1.0));
+            vertices.push((self.light + scale * sb).as_vec3().extend(1.0));
+            scale *= ratio;
+        }
+        if to_infinity {
+            vertices.push(sa.as_vec3().extend(0.0));
+            vertices.push(sb.as_vec3().extend(0.0));
+        }
+        let bands = vertices.len() as u32 / 2 - 1;
+        let mut triangles = Vec::with_capacity(2 * bands as usize);
+        for i in 0..bands {
+            let (a0, b0, a1, b1) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
+            // Same winding as `quad`: B, A, A', B' is counter-clockwise seen from the lit side.
+            triangles.push([b0, a0, a1]);
+            triangles.push([b0, a1, b1]);
+        }
+        MeshedPlane {
+            vertices,
+            triangles,
+        }
+    }
+}
+
+/// Signed volume (p × q)·r.
+#[inline]
+fn triple(p: DVec3, q: DVec3, r: DVec3) -> f64 {
+    p.cross(q).dot(r)
+}
+
+/// All crossings of the ray `origin + t·direction`, `t_min ≤ t ≤ t_max`, with the planes'
+/// semi-infinite quads, sorted by t (ties by plane index), written to `out` (cleared first).
+/// `direction` need not be unit length; t is in units of it.
+pub fn plane_crossings(
+    planes: &[ShadowPlane],
+    origin: DVec3,
+    direction: DVec3,
+    t_min: f64,
+    t_max: f64,
+    out: &mut Vec<Crossing>,
+) {
+    out.clear();
+    for (i, p) in planes.iter().enumerate() {
+        if let Some((t, entering)) = crossing(p, origin, direction)
+            && t >= t_min
+            && t <= t_max
+        {
+            out.push(Crossing {
+                t,
+                plane: i as u32,
+                entering,
+            });
+        }
+    }
+    out.sort_by(|x, y| x.t.total_cmp(&y.t).then(x.plane.cmp(&y.plane)));
+}
+
+/// The crossing (t, entering) of the ray with one plane's quad, if any.
+///
+/// With S at the origin, u = A − S, v = B − S, n = u × v, o = O − S and m = o × D (the ray's
+/// moment), the quad is {αu + βv : α ≥ 0, β ≥ 0, α + β ≥ 1}, and where the ray meets the
+/// supporting plane,
+/// * u·m = β (n·D) (Plücker product with the line S → A),
+/// * −v·m = α (n·D) (line B → S),
+/// * D·(u × v) + (v − u)·m = (1 − α − β)(n·D) (line A → B),
+///
+/// so the three signs decide the crossing without dividing, and t = −(n·o)/(n·D).
+pub fn crossing(plane: &ShadowPlane, origin: DVec3, direction: DVec3) -> Option<(f64, bool)> {
+    let s = plane.light;
+    let u = plane.a - s;
+    let v = plane.b - s;
+    let o = origin - s;
+    let d = direction;
+    let n = u.cross(v);
+    let nd = n.dot(d);
+    if nd == 0.0 || !nd.is_finite() {
+        return None;
+    }
+    let m = o.cross(d);
+    // σ·(u·m) is β|n·D|. The neighbouring plane that ends at A evaluates the same expression
+    // negated as its α term; one of the two tests is strict, so a ray through the line S → A
+    // is counted on exactly one of them.
+    let sigma = nd.signum();
+    let beta = sigma * u.dot(m);
+    let alpha = sigma * -(v.dot(m));
+    let far = sigma * (d.dot(n) + (v - u).dot(m));
+    if !(beta > 0.0 && alpha >= 0.0 && far <= 0.0) {
+        return None;
+    }
+    let t = -n.dot(o) / nd;
+    Some((t, nd < 0.0))
+}
+
+/// The crossing (t, along_normal) of the ray `origin + t·direction` with the triangle
+/// (p0, p1, p2) (counter-clockwise about its normal), or `None`; along_normal is true when the
+/// ray runs along the triangle's normal. Uses the same Plücker edge tests as [`crossing`],
+/// relative to `light`, so the edge A → B of a front-cap triangle and of its shadow plane are
+/// the same expression. A ray exactly on an edge line may be counted by both triangles that
+/// share it (a measure-zero event for generic rays).
+pub fn triangle_crossing(
+    light: DVec3,
+    tri: [DVec3; 3],
+    origin: DVec3,
+    direction: DVec3,
+) -> Option<(f64, bool)> {
+    let [p0, p1, p2] = tri.map(|p| p - light);
+    let o = origin - light;
+    let d = direction;
+    let m = o.cross(d);
+    // Plücker product with the directed line p → q: (left-ness of the crossing point)·(N·D).
+    let edge = |p: DVec3, q: DVec3| d.dot(p.cross(q)) + (q - p).dot(m);
+    let n = (p1 - p0).cross(p2 - p0);
+    let nd = n.dot(d);
+    if nd == 0.0 || !nd.is_finite() {
+        return None;
+    }
+    let sigma = nd.signum();
+    let inside =
+        sigma * edge(p0, p1) >= 0.0 && sigma * edge(p1, p2) >= 0.0 && sigma * edge(p2, p0) >= 0.0;
+    if !inside {
+        return None;
+    }
+    let t = n.dot(p0 - o) / nd;
+    Some((t, nd > 0.0))
+}
+
+/// Whether the direction `direction`, seen from `light`, passes through the triangle: the
+/// direction-at-infinity test of the back cap (D = Σ λᵢ pᵢ with every λᵢ ≥ 0).
+pub fn direction_in_cone(light: DVec3, tri: [DVec3; 3], direction: DVec3) -> bool {
+    let [p0, p1, p2] = tri.map(|p| p - light);
+    let orient = triple(p0, p1, p2);
+    // (p × q)·D, the same expression as n·D of the shadow plane on the edge p → q.
+    let (a, b, c) = (
+        triple(p0, p1, direction),
+        triple(p1, p2, direction),
+        triple(p2, p0, direction),
+    );
+    if orient > 0.0 {
+        a >= 0.0 && b >= 0.0 && c >= 0.0
+    } else if orient < 0.0 {
+        a <= 0.0 && b <= 0.0 && c <= 0.0
+    } else {
+        false
+    }
+}

@@ -1,0 +1,380 @@
+//! Shadow casters and their silhouettes as seen from a point light.
+//!
+//! A [`Caster`] is a validated mesh (edge-manifold, consistently oriented, no degenerate
+//! triangle; closed or open) placed in the world by a `world_from_object` matrix, with what
+//! the per-light work needs precomputed: each triangle's plane (f64) and the edge table (the
+//! two triangles of every edge, or one for a boundary edge). Moving a caster
+//! ([`Caster::set_world_from_object`]) only re-transforms positions and planes.
+//!
+//! **Silhouette** ([`Caster::silhouette`]) for a point light S (Biri et al. 2006, §5.1.1):
+//! a triangle faces the light when S lies strictly on the front side of its plane (f64 test
+//! `n·S > n·a`, n = (b − a) × (c − a)). A silhouette edge is
+//! * an edge between a light-facing and a non-light-facing triangle, or
+//! * a boundary edge (open meshes) whose one triangle faces the light.
+//!
+//! Each edge is oriented a → b as its light-facing triangle runs it (counter-clockwise seen
+//! from S). Then the shadow plane through S, a and b has normal (a − S) × (b − S), which
+//! points away from that triangle, toward the unshadowed side. The edges are the boundary of
+//! the set F of light-facing triangles, so with this orientation every vertex has as many
+//! silhouette edges leaving as arriving, and the edges link head to tail into closed loops;
+//! a chain that cannot close is reported with `closed: false` (it cannot happen on a valid
+//! caster, closed or open, but the walk does not assume it).
+//!
+//! **Open meshes.** With the boundary rule above, the shadow volume of a caster is exactly the
+//! union of the shadow frusta of its light-facing triangles: a point is in shadow when the
+//! segment from it to the light crosses a light-facing triangle. For a closed mesh (light
+//! outside it) this is exact, since any segment that crosses the surface crosses a light-facing
+//! triangle. For an open mesh it is exact where the light sees the front side of the surface;
+//! where the light sees only the back side of an open surface (looking into a teapot through
+//! its opening, or at the inside of a one-sided sheet), that part casts no shadow. Orient open
+//! surfaces so the light sees their front (e.g. [`crate::primitives::cone_open`] faces inward
+//! for a light inside it).
+//!
+//! **Cache.** [`SilhouetteCache`] keeps one silhouette per caster id and recomputes it only when
+//! the caster's [`Caster::version`] changed (it moved or was rebuilt) or the light moved (any
+//! change of its position's bits), as in the paper's §5.1 step 1.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use glam::{DVec3, Mat4};
+
+use crate::mesh::{Aabb, Mesh};
+use crate::topology::{EdgeKind, NO_TWIN, Topology, TopologyError};
+
+static NEXT_VERSION: AtomicU64 = AtomicU64::new(1);
+
+fn next_version() -> u64 {
+    NEXT_VERSION.fetch_add(1, Ordering::Relaxed)
+}
+
+/// A shadow caster: a validated mesh placed in the world (see the module doc).
+#[derive(Clone, Debug)]
+pub struct Caster {
+    object: Mesh,
+    world: Mesh,
+    world_from_object: Mat4,
+    flipped: bool,
+    /// Per triangle, (n, n·a) of the world plane in f64, n = (b − a) × (c − a) in object
+    /// winding (negated when `flipped`, so that `n·S > d` always means "faces S").
+    planes: Vec<[f64; 4]>,
+    /// Per edge, its two triangles (second `NO_TWIN` for a boundary edge).
+    edge_triangles: Vec<[u32; 2]>,
+    /// Per edge, its vertices a → b as the first triangle runs it in object winding.
+    edge_vertices: Vec<[u32; 2]>,
+    closed: bool,
+    boundary_edges: usize,
+    version: u64,
+}
+
+/// One silhouette edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SilhouetteEdge {
+    /// Vertex indices a → b, as the light-facing triangle runs the edge (world winding).
+    pub vertices: [u32; 2],
+    /// The light-facing triangle.
+    pub front_triangle: u32,
+    /// The other triangle, or [`NO_TWIN`] for a boundary edge.
+    pub back_triangle: u32,
+}
+
+/// Silhouette edges linked head to tail.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SilhouetteLoop {
+    /// Indices into [`Silhouette::edges`], in order: each edge's b is the next edge's a.
+    pub edges: Vec<u32>,
+    /// True when the last edge ends where the first begins.
+    pub closed: bool,
+}
+
+/// The silhouette of one caster for one light position.
+#[derive(Clone, Debug, Default)]
+pub struct Silhouette {
+    /// The light position it was computed for, world units.
+    pub light: DVec3,
+    /// Per triangle, whether it faces the light (the front cap of the shadow volume).
+    pub facing: Vec<bool>,
+    /// The silhouette edges.
+    pub edges: Vec<SilhouetteEdge>,
+    /// The edges linked into loops.
+    pub loops: Vec<SilhouetteLoop>,
+}
+
+impl Silhouette {
+    /// Number of loops that do not close.
+    pub fn open_loops(&self) -> usize {
+        self.loops.iter().filter(|l| !l.closed).count()
+    }
+}
+
+impl Caster {
+    /// A caster from an object-space mesh and its placement. The mesh must be an edge-manifold,
+    /// consistently oriented mesh without degenerate triangles (see [`Topology::validate`]);
+    /// open boundaries are allowed (see the module doc for how they cast shadows).
+    pub fn new(mesh: &Mesh, world_from_object: Mat4) -> Result<Caster, TopologyError> {
+        let topology = Topology::new(mesh)?;
+        topology.validate(mesh, false)?;
+        Ok(Caster::from_valid(mesh, &topology, world_from_object))
+    }
+
+    /// Like [`Caster::new`], but also refuses open boundaries
+    /// ([`TopologyError::OpenBoundary`]).
+    pub fn new_closed(mesh: &Mesh, world_from_object: Mat4) -> Result<Caster, TopologyError> {
+        let topology = Topology::new(mesh)?;
+        topology.validate(mesh, true)?;
+        Ok(Caster::from_valid(mesh, &topology, world_from_object))
+    }
+
+    fn from_valid(mesh: &Mesh, topology: &Topology, world_from_object: Mat4) -> Caster {
+        let mut edge_triangles = Vec::with_capacity(topology.edges.len());
+        let mut edge_vertices = Vec::with_capacity(topology.edges.len());
+        for e in &topology.edges {
+            let h = e.half_edge;
+            let other = match e.kind {
+                EdgeKind::Manifold => topology.twin[h as usize] / 3,
+                _ => NO_TWIN,
+            };
+            edge_triangles.push([h / 3, other]);
+            edge_vertices.push(e.vertices);
+        }
+        let mut caster = Caster {
+            object: mesh.clone(),
+            world: Mesh::default(),
+            world_from_object,
+            flipped: false,
+            planes: Vec::new(),
+            edge_triangles,
+            edge_vertices,
+            closed: topology.boundary_half_edges.is_empty(),
+            boundary_edges: topology.boundary_half_edges.len(),
+            version: 0,
+        };
+        caster.set_world_from_object(world_from_object);
+        caster
+    }
+
+    /// Moves the caster: re-transforms positions and triangle planes (O(n), no topology work)
+    /// and takes a new [`Caster::version`].
+    pub fn set_world_from_object(&mut self, world_from_object: Mat4) {
+        self.world_from_object = world_from_object;
+        self.world = self.object.transformed(&world_from_object);
+        self.flipped = world_from_object.determinant() < 0.0;
+        self.planes.clear();
+        self.planes.reserve(self.object.triangles.len());
+        for &[a, b, c] in &self.object.triangles {
+            let p = |i: u32| self.world.positions[i as usize].as_dvec3();
+            let (pa, pb, pc) = (p(a), p(b), p(c));
+            let mut n = (pb - pa).cross(pc - pa);
+            if self.flipped {
+                n = -n;
+            }
+            self.planes.push([n.x, n.y, n.z, n.dot(pa)]);
+        }
+        self.version = next_version();
+    }
+
+    /// The mesh in world coordinates, world winding (counter-clockwise = outward).
+    pub fn world_mesh(&self) -> &Mesh {
+        &self.world
+    }
+
+    /// The mesh in object coordinates.
+    pub fn object_mesh(&self) -> &Mesh {
+        &self.object
+    }
+
+    /// The placement matrix.
+    pub fn world_from_object(&self) -> Mat4 {
+        self.world_from_object
+    }
+
+    /// A number that changes whenever the caster is built or moved (unique per process).
+    pub fn version(&self) -> u64 {
+        self.version
+    }
+
+    /// True when the mesh has no boundary edge.
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+
+    /// Number of boundary edges.
+    pub fn boundary_edges(&self) -> usize {
+        self.boundary_edges
+    }
+
+    /// Number of undirected edges.
+    pub fn edge_count(&self) -> usize {
+        self.edge_triangles.len()
+    }
+
+    /// World-space bounds.
+    pub fn bounds(&self) -> Aabb {
+        self.world.bounds()
+    }
+
+    /// World position of vertex `v` in f64.
+    #[inline]
+    pub fn position(&self, v: u32) -> DVec3 {
+        self.world.positions[v as usize].as_dvec3()
+    }
+
+    /// Whether triangle `t` faces the light at `light` (strictly).
+    #[inline]
+    pub fn faces(&self, t: u32, light: DVec3) -> bool {
+        let [x, y, z, d] = self.planes[t as usize];
+        x * light.x + y * light.y + z * light.z > d
+    }
+
+    /// The silhouette for a point light at `light` (world units); see the module doc.
+    pub fn silhouette(&self, light: DVec3) -> Silhouette {
+        let mut out = Silhouette::default();
+        self.silhouette_into(light, &mut out);
+        out
+    }
+
+    /// [`Caster::silhouette`] into an existing value, reusing its allocations.
+    pub fn silhouette_into(&self, light: DVec3, out: &mut Silhouette) {
+        out.light = light;
+        out.facing.clear();
+        out.facing.extend(
+            self.planes
+                .iter()
+                .map(|&[x, y, z, d]| x * light.x + y * light.y + z * light.z > d),
+        );
+        out.edges.clear();
+        let facing = &out.facing;
+        for (e, &[t0, t1]) in self.edge_triangles.iter().enumerate() {
+            let f0 = facing[t0 as usize];
+            let f1 = t1 != NO_TWIN && facing[t1 as usize];
+            if f0 == f1 {
+                continue;
+            }
+            let [a, b] = self.edge_vertices[e];
+            // Object winding: t0 runs a → b, t1 runs b → a. A mirroring placement reverses both.
+            let (front, back, forward) = if f0 { (t0, t1, true) } else { (t1, t0, false) };
+            let vertices = if forward != self.flipped {
+                [a, b]
+            } else {
+                [b, a]
+            };
+            out.edges.push(SilhouetteEdge {
+                vertices,
+                front_triangle: front,
+                back_triangle: back,
+            });
+        }
+        out.loops = link_loops(&out.edges, self.world.positions.len());
+    }
+}
+
+/// Links oriented edges head to tail (see the module doc).
+fn link_loops(edges: &[SilhouetteEdge], vertex_count: usize) -> Vec<SilhouetteLoop> {
+    // Per vertex, a stack of the edges leaving it (lazily skipping used ones).
+    let mut first_out = vec![NO_TWIN; vertex_count];
+    let mut next_out = vec![NO_TWIN; edges.len()];
+    let mut has_in = vec![false; vertex_count];
+    // Push in reverse so that each vertex's stack pops edges in index order.
+    for (i, e) in edges.iter().enumerate().rev() {
+        let a = e.vertices[0] as usize;
+        next_out[i] = first_out[a];
+        first_out[a] = i as u32;
+        has_in[e.vertices[1] as usize] = true;
+    }
+    let mut used = vec![false; edges.len()];
+    let mut pop_unused = |v: u32, used: &[bool]| -> u32 {
+        let mut e = first_out[v as usize];
+        while e != NO_TWIN && used[e as usize] {
+            e = next_out[e as usize];
+        }
+        first_out[v as usize] = if e == NO_TWIN {
+            NO_TWIN
+        } else {
+            next_out[e as usize]
+        };
+        e
+    };
+    let mut loops = Vec::new();
+    // Chains that cannot close start where an edge leaves a vertex no edge enters; walk those
+    // first so each open chain is reported whole.
+    let starts = (0..edges.len())
+        .filter(|&i| !has_in[edges[i].vertices[0] as usize])
+        .chain(0..edges.len())
+        .collect::<Vec<_>>();
+    for start in starts {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        let origin = edges[start].vertices[0];
+        let mut chain = vec![start as u32];
+        let mut current = start;
+        let closed = loop {
+            let head = edges[current].vertices[1];
+            if head == origin {
+                break true;
+            }
+            let next = pop_unused(head, &used);
+            if next == NO_TWIN {
+                break false;
+            }
+            used[next as usize] = true;
+            chain.push(next);
+            current = next as usize;
+        };
+        loops.push(SilhouetteLoop {
+            edges: chain,
+            closed,
+        });
+    }
+    loops
+}
+
+/// Silhouettes kept per caster id, recomputed only when the caster or the light moved.
+#[derive(Debug, Default)]
+pub struct SilhouetteCache {
+    entries: HashMap<u64, CacheEntry>,
+    recomputed: u64,
+}
+
+#[derive(Debug)]
+struct CacheEntry {
+    version: u64,
+    light_bits: [u64; 3],
+    silhouette: Silhouette,
+}
+
+impl SilhouetteCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The silhouette of the caster with id `caster_id` for `light`, recomputed only when the
+    /// caster's version or the light position differs from the cached one.
+    pub fn get(&mut self, caster_id: u64, caster: &Caster, light: DVec3) -> &Silhouette {
+        let light_bits = [light.x.to_bits(), light.y.to_bits(), light.z.to_bits()];
+        let entry = self.entries.entry(caster_id).or_insert_with(|| CacheEntry {
+            version: 0,
+            light_bits: [u64::MAX; 3],
+            silhouette: Silhouette::default(),
+        });
+        if entry.version != caster.version() || entry.light_bits != light_bits {
+            caster.silhouette_into(light, &mut entry.silhouette);
+            entry.version = caster.version();
+            entry.light_bits = light_bits;
+            self.recomputed += 1;
+        }
+        &entry.silhouette
+    }
+
+    /// How many silhouettes were computed since the cache was made.
+    pub fn recomputed(&self) -> u64 {
+        self.recomputed
+    }
+
+    /// Forgets the casters whose id `keep` rejects.
+    pub fn retain(&mut self, mut keep: impl FnMut(u64) -> bool) {
+        self.entries.retain(|&id, _| keep(id));
+    }
+}

@@ -1,6 +1,95 @@
-//! Scene model (work in progress).
+//! The scene model of crepuscular: what is rendered, read from human-written TOML files, glTF
+//! files or built-in names, and evaluated at a time t into the [`Frame`] every renderer draws.
+//!
+//! * [`Scene`] ([`model`]): a camera, point and spot [`Light`]s, a global [`scatter::Medium`] and
+//!   bounded convex media ([`BoundedMedium`]: box, sphere, convex mesh), [`Object`]s (a mesh file
+//!   or a primitive, a transform, a Blinn–Phong [`Material`], `casts_shadow`), exposure and tone
+//!   mapping, and keyframe [`animation`] of light position and colour, object translation and
+//!   rotation, medium position and the camera.
+//! * Scene files: TOML, format documented in `docs/scene-format.md`. Unknown keys are errors,
+//!   and every error reads `file:line:column: field: message` ([`SceneError`]).
+//!   [`Scene::from_file`], [`Scene::from_toml_str`].
+//! * glTF: [`Scene::from_gltf`] imports meshes, base colours, KHR_lights_punctual point and
+//!   spot lights and the first perspective camera; an object of a scene file may also name a
+//!   `.gltf`/`.glb` mesh.
+//! * Built-in scenes reproducing the paper's figures ([`builtin`]), embedded in the binary.
+//! * [`Scene::frame`]: world-space camera, lights, media and meshes at time t, with versions
+//!   for change detection ([`frame`]).
+//! * One convention for cameras and rays ([`camera`]) and for tone mapping ([`tonemap`]), so the
+//!   renderers agree pixel for pixel.
+//!
+//! Units: metres, seconds, degrees in files (radians where a field says so), radiant intensity
+//! in W/sr, extinction kt per metre. Reference: Biri, Arquès & Michelin, "Real time rendering of
+//! atmospheric scattering and volumetric shadows", Journal of WSCG 14 (2006).
+
 pub mod animation;
+pub mod builtin;
 pub mod camera;
 pub mod error;
-pub(crate) mod span;
+mod file;
+pub mod frame;
+mod gltf_import;
+mod load;
+pub mod model;
+mod span;
 pub mod tonemap;
+
+use std::path::Path;
+
+pub use animation::{Interpolation, Key, Track, Wrap};
+pub use camera::{Camera, Ray};
+pub use error::{Location, SceneError};
+pub use frame::{Caster, CasterId, Frame, FrameLight, FrameMedium, FrameObject, FrameSpot};
+pub use model::{BoundedMedium, CameraAnimation, Light, Material, Object, ObjectId, Scene, Spot};
+pub use tonemap::{ToneMap, ToneMapping};
+
+impl Scene {
+    /// Reads a scene file: TOML (`.toml` or any other extension), or glTF (`.gltf`, `.glb`,
+    /// through [`Scene::from_gltf`]). Mesh files are resolved relative to the file's directory.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        let path = path.as_ref();
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if matches!(ext.as_deref(), Some("gltf" | "glb")) {
+            return Scene::from_gltf(path);
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        load::scene_from_toml(&text, path, load::Assets::Dir(dir))
+    }
+
+    /// Reads a scene from TOML text. `path` names the text in error messages and gives the
+    /// directory mesh files are resolved against (its parent).
+    pub fn from_toml_str(text: &str, path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        let path = path.as_ref();
+        let dir = path.parent().unwrap_or(Path::new("."));
+        load::scene_from_toml(text, path, load::Assets::Dir(dir))
+    }
+
+    /// Imports a glTF 2.0 file (`.gltf` with external or data-URI buffers, or `.glb`) as a
+    /// scene; see the `gltf_import` module notes in `docs/scene-format.md`.
+    pub fn from_gltf(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        gltf_import::scene_from_gltf(path.as_ref())
+    }
+}
+
+/// Loads a scene by file path or built-in name: an existing file is read with
+/// [`Scene::from_file`]; otherwise a built-in name ([`builtin::names`]) is loaded; otherwise
+/// [`SceneError::UnknownScene`].
+pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
+    let path = Path::new(name_or_path);
+    if path.is_file() {
+        return Scene::from_file(path);
+    }
+    if builtin::names().contains(&name_or_path) {
+        return builtin::load(name_or_path);
+    }
+    Err(SceneError::UnknownScene {
+        name: name_or_path.to_owned(),
+        known: builtin::names().to_vec(),
+    })
+}

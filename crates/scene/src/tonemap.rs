@@ -37,8 +37,8 @@ pub enum ToneMap {
 impl ToneMap {
     /// Maps one exposed linear channel value to display-linear [0, 1].
     pub fn apply(self, x: f32) -> f32 {
-        // `!(x > 0)` also catches NaN.
-        if !(x > 0.0) {
+        // NaN and x <= 0 are black.
+        if x.is_nan() || x <= 0.0 {
             return 0.0;
         }
         let y = match self {

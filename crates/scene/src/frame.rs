@@ -1,0 +1,436 @@
+//! The scene evaluated at one time: what every renderer draws.
+//!
+//! [`Scene::frame`] samples every track at time t (seconds) and returns world-space values:
+//! the camera, each light's position, RGB intensity and spot cone, the global medium, each
+//! bounded medium's shape moved by its track, each object's world-space mesh and transform.
+//!
+//! **Change detection.** Silhouettes need recomputing only for casters that moved, or for every
+//! caster of a light that moved (ARCHITECTURE.md §5). Frames are stateless values, so each
+//! object, light and medium carries a `version`: a 64-bit FNV-1a hash of the bit patterns of
+//! its placement (the world transform; the light position and spot axis; the shape). Equal
+//! versions mean bit-identical placement; compare a frame's versions with those cached from an
+//! earlier frame ([`FrameObject::moved_since`]). Static things have the same version at every t.
+//!
+//! **Spot cones.** A spot light's open-cone caster ([`FrameSpot::caster`]) shadows only its own
+//! light and is never drawn; [`Frame::casters`] lists, for one light, the objects that cast
+//! shadows plus that light's cone.
+
+use std::sync::Arc;
+
+use geometry::Mesh;
+use glam::{DMat4, DQuat, DVec3};
+use scatter::{ConvexShape, Medium};
+
+use crate::camera::Camera;
+use crate::model::{Material, ObjectId, Scene, rotation_matrix};
+use crate::tonemap::ToneMapping;
+
+/// The scene at one time.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// The time the frame was evaluated at, seconds.
+    pub time: f64,
+    /// The camera at that time.
+    pub camera: Camera,
+    /// Exposure and tone mapping.
+    pub tone_mapping: ToneMapping,
+    /// The medium filling all space, if any.
+    pub medium: Option<Medium>,
+    /// Bounded media, in scene order.
+    pub media: Vec<FrameMedium>,
+    /// Lights, in scene order.
+    pub lights: Vec<FrameLight>,
+    /// Objects, in scene order (`objects[i].id == ObjectId(i)`).
+    pub objects: Vec<FrameObject>,
+}
+
+/// A bounded medium at one time.
+#[derive(Debug, Clone)]
+pub struct FrameMedium {
+    /// Index in [`Scene::media`].
+    pub index: usize,
+    /// Name.
+    pub name: String,
+    /// Its region, world space.
+    pub shape: ConvexShape,
+    /// kt, albedo, phase, ambient.
+    pub medium: Medium,
+    /// Hash of the shape's placement (see the module doc).
+    pub version: u64,
+}
+
+/// A light at one time.
+#[derive(Debug, Clone)]
+pub struct FrameLight {
+    /// Index in [`Scene::lights`].
+    pub index: usize,
+    /// Name.
+    pub name: String,
+    /// Position S, metres.
+    pub position: DVec3,
+    /// RGB radiant intensity I, W/sr.
+    pub intensity: DVec3,
+    /// The cone, for a spot light.
+    pub spot: Option<FrameSpot>,
+    /// Hash of position and spot axis (see the module doc): silhouettes depend on nothing else.
+    pub version: u64,
+}
+
+impl FrameLight {
+    /// The fraction of the intensity emitted toward the world point `p`: 1 for a point light;
+    /// for a spot, [`FrameSpot::falloff`] of the direction S→p.
+    pub fn emission_toward(&self, p: DVec3) -> f64 {
+        match &self.spot {
+            None => 1.0,
+            Some(spot) => spot.falloff((p - self.position).normalize_or_zero()),
+        }
+    }
+}
+
+/// A spot light's cone at one time.
+#[derive(Debug, Clone)]
+pub struct FrameSpot {
+    /// Cone axis, unit vector.
+    pub direction: DVec3,
+    /// Half-angle of the cone, radians.
+    pub half_angle: f64,
+    /// Width of the soft edge, radians (0 = hard edge).
+    pub soft_edge: f64,
+    /// cos(half_angle): a unit direction w from the light is inside the cone when
+    /// w·direction ≥ cos_half_angle.
+    pub cos_half_angle: f64,
+    /// cos(half_angle − soft_edge): at and above this the spot emits fully.
+    pub cos_inner: f64,
+    /// The open-cone caster at the light, world space: shadows everything outside the cone for
+    /// this light only; not drawn.
+    pub caster: Arc<Mesh>,
+}
+
+impl FrameSpot {
+    /// Emission factor for a unit direction `w` leaving the light: 0 outside the cone, 1 inside
+    /// the soft edge, smoothstep in between (on the cosine). With no soft edge: a hard step.
+    pub fn falloff(&self, w: DVec3) -> f64 {
+        let c = w.dot(self.direction);
+        if c < self.cos_half_angle {
+            0.0
+        } else if c >= self.cos_inner {
+            1.0
+        } else {
+            let s = (c - self.cos_half_angle) / (self.cos_inner - self.cos_half_angle);
+            s * s * (3.0 - 2.0 * s)
+        }
+    }
+}
+
+/// An object at one time.
+#[derive(Debug, Clone)]
+pub struct FrameObject {
+    /// Stable identifier (index in [`Scene::objects`]).
+    pub id: ObjectId,
+    /// Name.
+    pub name: String,
+    /// The mesh in world space (shared, not copied, for static objects).
+    pub mesh: Arc<Mesh>,
+    /// The transform that placed it.
+    pub world_from_object: DMat4,
+    /// Surface material.
+    pub material: Material,
+    /// Whether it casts shadows.
+    pub casts_shadow: bool,
+    /// Whether it is drawn.
+    pub visible: bool,
+    /// Whether its transform is animated at all.
+    pub animated: bool,
+    /// Hash of `world_from_object` (see the module doc).
+    pub version: u64,
+}
+
+impl FrameObject {
+    /// Whether this object's placement differs from `earlier`'s (same object, another frame).
+    pub fn moved_since(&self, earlier: &FrameObject) -> bool {
+        self.id != earlier.id || self.version != earlier.version
+    }
+}
+
+/// What casts a shadow for a light.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum CasterId {
+    /// An object of the scene.
+    Object(ObjectId),
+    /// The open cone of the spot light with this index.
+    SpotCone(usize),
+}
+
+/// A shadow caster for one light: a world-space mesh with an identity and a version.
+#[derive(Debug, Clone, Copy)]
+pub struct Caster<'a> {
+    /// Which caster.
+    pub id: CasterId,
+    /// Its world-space mesh.
+    pub mesh: &'a Mesh,
+    /// Its placement hash: recompute its silhouette when this or the light's version changes.
+    pub version: u64,
+}
+
+impl Frame {
+    /// The shadow casters of light `light`: every object with `casts_shadow`, then the light's
+    /// own cone if it is a spot. Empty for an out-of-range index.
+    pub fn casters(&self, light: usize) -> Vec<Caster<'_>> {
+        let Some(l) = self.lights.get(light) else {
+            return Vec::new();
+        };
+        let mut out: Vec<Caster<'_>> = self
+            .objects
+            .iter()
+            .filter(|o| o.casts_shadow)
+            .map(|o| Caster {
+                id: CasterId::Object(o.id),
+                mesh: &o.mesh,
+                version: o.version,
+            })
+            .collect();
+        if let Some(spot) = &l.spot {
+            out.push(Caster {
+                id: CasterId::SpotCone(light),
+                mesh: &spot.caster,
+                version: l.version,
+            });
+        }
+        out
+    }
+
+    /// Number of triangles drawn (visible objects).
+    pub fn triangle_count(&self) -> usize {
+        self.objects
+            .iter()
+            .filter(|o| o.visible)
+            .map(|o| o.mesh.triangles.len())
+            .sum()
+    }
+}
+
+impl Scene {
+    /// The scene at time `t`, seconds (tracks wrap or clamp as they say; a NaN time samples
+    /// each track's first key).
+    pub fn frame(&self, t: f64) -> Frame {
+        let camera = self.camera_at(t);
+        let media = self
+            .media
+            .iter()
+            .enumerate()
+            .map(|(index, m)| {
+                let offset = m
+                    .translation
+                    .as_ref()
+                    .map(|tr| tr.sample(t))
+                    .unwrap_or(DVec3::ZERO);
+                let shape = translate_shape(&m.shape, offset);
+                FrameMedium {
+                    index,
+                    name: m.name.clone(),
+                    version: shape_hash(&shape),
+                    shape,
+                    medium: m.medium.clone(),
+                }
+            })
+            .collect();
+        let lights = self
+            .lights
+            .iter()
+            .enumerate()
+            .map(|(index, l)| {
+                let position = l.position.sample(t);
+                let intensity = l.intensity.sample(t);
+                let mut h = Fnv::new();
+                h.vec(position);
+                let spot = l.spot.as_ref().map(|s| {
+                    let direction = s.direction.sample(t).normalize_or(DVec3::NEG_Y);
+                    h.vec(direction);
+                    let half_angle = s.cone_angle_deg.to_radians();
+                    let soft_edge = s.soft_edge_deg.to_radians();
+                    let light_from_cone = DMat4::from_rotation_translation(
+                        DQuat::from_rotation_arc(DVec3::Z, direction),
+                        position,
+                    );
+                    FrameSpot {
+                        direction,
+                        half_angle,
+                        soft_edge,
+                        cos_half_angle: half_angle.cos(),
+                        cos_inner: (half_angle - soft_edge).cos(),
+                        caster: Arc::new(s.cone_mesh.transformed(&light_from_cone.as_mat4())),
+                    }
+                });
+                FrameLight {
+                    index,
+                    name: l.name.clone(),
+                    position,
+                    intensity,
+                    spot,
+                    version: h.finish(),
+                }
+            })
+            .collect();
+        let objects = self
+            .objects
+            .iter()
+            .map(|o| {
+                let world_from_object = o.world_from_object(t);
+                let mesh = match &o.static_world {
+                    Some(m) => Arc::clone(m),
+                    None => Arc::new(o.mesh.transformed(&world_from_object.as_mat4())),
+                };
+                let mut h = Fnv::new();
+                for v in world_from_object.to_cols_array() {
+                    h.f64(v);
+                }
+                FrameObject {
+                    id: o.id,
+                    name: o.name.clone(),
+                    mesh,
+                    world_from_object,
+                    material: o.material,
+                    casts_shadow: o.casts_shadow,
+                    visible: o.visible,
+                    animated: o.is_animated(),
+                    version: h.finish(),
+                }
+            })
+            .collect();
+        Frame {
+            time: t,
+            camera,
+            tone_mapping: self.tone_mapping,
+            medium: self.medium.clone(),
+            media,
+            lights,
+            objects,
+        }
+    }
+
+    /// The camera at time `t`. If the animated position and look-at point coincide at `t`
+    /// (no viewing direction), the rest camera is returned.
+    pub fn camera_at(&self, t: f64) -> Camera {
+        let a = &self.camera_animation;
+        if a.position.is_none() && a.look_at.is_none() {
+            return self.camera.clone();
+        }
+        let position = a
+            .position
+            .as_ref()
+            .map(|tr| tr.sample(t))
+            .unwrap_or(self.camera.position());
+        let look_at = a
+            .look_at
+            .as_ref()
+            .map(|tr| tr.sample(t))
+            .unwrap_or(self.camera.look_at());
+        Camera::new(
+            position,
+            look_at,
+            self.camera.up(),
+            self.camera.fov_y_deg(),
+            self.camera.resolution(),
+            self.camera.near(),
+            self.camera.far(),
+        )
+        .unwrap_or_else(|_| self.camera.clone())
+    }
+}
+
+/// The shape moved by `offset`.
+pub(crate) fn translate_shape(shape: &ConvexShape, offset: DVec3) -> ConvexShape {
+    match shape {
+        ConvexShape::Box { min, max } => ConvexShape::Box {
+            min: *min + offset,
+            max: *max + offset,
+        },
+        ConvexShape::Sphere { center, radius } => ConvexShape::Sphere {
+            center: *center + offset,
+            radius: *radius,
+        },
+        ConvexShape::Polyhedron { planes } => ConvexShape::Polyhedron {
+            planes: planes
+                .iter()
+                .map(|&(n, d)| (n, d + n.dot(offset)))
+                .collect(),
+        },
+    }
+}
+
+/// The shape rotated about the origin by R = Rz·Ry·Rx (degrees), then moved by `offset`. A
+/// rotated box becomes a polyhedron of its six planes.
+pub(crate) fn place_shape(shape: &ConvexShape, rotation_deg: DVec3, offset: DVec3) -> ConvexShape {
+    if rotation_deg == DVec3::ZERO {
+        return translate_shape(shape, offset);
+    }
+    let r = rotation_matrix(rotation_deg);
+    let rotated = match shape {
+        ConvexShape::Box { min, max } => {
+            let planes = vec![
+                (DVec3::X, max.x),
+                (DVec3::NEG_X, -min.x),
+                (DVec3::Y, max.y),
+                (DVec3::NEG_Y, -min.y),
+                (DVec3::Z, max.z),
+                (DVec3::NEG_Z, -min.z),
+            ];
+            // Rotating the half-space n·x ≤ d about the origin gives (Rn)·x ≤ d.
+            ConvexShape::Polyhedron {
+                planes: planes.into_iter().map(|(n, d)| (r * n, d)).collect(),
+            }
+        }
+        ConvexShape::Sphere { center, radius } => ConvexShape::Sphere {
+            center: r * *center,
+            radius: *radius,
+        },
+        ConvexShape::Polyhedron { planes } => ConvexShape::Polyhedron {
+            planes: planes.iter().map(|&(n, d)| (r * n, d)).collect(),
+        },
+    };
+    translate_shape(&rotated, offset)
+}
+
+fn shape_hash(shape: &ConvexShape) -> u64 {
+    let mut h = Fnv::new();
+    match shape {
+        ConvexShape::Box { min, max } => {
+            h.vec(*min);
+            h.vec(*max);
+        }
+        ConvexShape::Sphere { center, radius } => {
+            h.vec(*center);
+            h.f64(*radius);
+        }
+        ConvexShape::Polyhedron { planes } => {
+            for &(n, d) in planes {
+                h.vec(n);
+                h.f64(d);
+            }
+        }
+    }
+    h.finish()
+}
+
+/// 64-bit FNV-1a over the bit patterns of f64 values (deterministic across runs and builds).
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn f64(&mut self, v: f64) {
+        for b in v.to_bits().to_le_bytes() {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn vec(&mut self, v: DVec3) {
+        self.f64(v.x);
+        self.f64(v.y);
+        self.f64(v.z);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}

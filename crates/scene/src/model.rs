@@ -1,0 +1,278 @@
+//! The validated scene: camera, lights, media, objects, tone mapping, and their animation.
+//!
+//! A [`Scene`] is what a scene file (or a glTF file, or a built-in name) describes, checked:
+//! every number is finite and in range, every mesh is loaded. It is static data plus keyframe
+//! [`Track`]s; [`Scene::frame`] evaluates it at a time t into a [`crate::Frame`], the view the
+//! renderers draw.
+//!
+//! Transforms: an object's `world_from_object` = T(translation) · R(rotation) · S(scale), with
+//! R = Rz(rz) · Ry(ry) · Rx(rx) for `rotation = [rx, ry, rz]` in degrees (the X rotation is
+//! applied first). Animated rotation interpolates the three angles linearly.
+//!
+//! Spot lights, as the paper builds them (Biri et al. 2006, §6: "the spot light is obtained by
+//! adding a cone above our point light"), are a point light inside an open cone. The scene keeps
+//! both representations: the hard cone test (direction, cos of the half-angle, optional soft
+//! edge) for renderers that test directions, and the open-cone caster mesh
+//! ([`geometry::primitives::cone_open`]) placed at the light, which shadows everything outside
+//! the cone, for the shadow-plane renderers (see [`Spot::cone_mesh`]).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use geometry::Mesh;
+use glam::{DMat3, DMat4, DVec3};
+use scatter::{ConvexShape, Medium};
+
+use crate::animation::Track;
+use crate::camera::Camera;
+use crate::tonemap::ToneMapping;
+
+/// A complete, validated scene.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// Scene name (`[scene] name`, default: the file stem).
+    pub name: String,
+    /// Free text (`[scene] description`, default empty).
+    pub description: String,
+    /// The file the scene was read from; `None` for scenes built in code.
+    pub source: Option<PathBuf>,
+    /// Length of the animation, seconds (`[scene] duration`, default: the end of the longest
+    /// track, 0 for a still scene).
+    pub duration: f64,
+    /// The camera at rest (animated by `camera_animation`).
+    pub camera: Camera,
+    /// Optional keyframes of the camera position and look-at point.
+    pub camera_animation: CameraAnimation,
+    /// Exposure and tone mapping.
+    pub tone_mapping: ToneMapping,
+    /// The medium filling all space (`[medium]`), if any.
+    pub medium: Option<Medium>,
+    /// Bounded convex media (`[[media]]`).
+    pub media: Vec<BoundedMedium>,
+    /// Point and spot lights (`[[lights]]`).
+    pub lights: Vec<Light>,
+    /// Drawn objects and shadow casters (`[[objects]]`).
+    pub objects: Vec<Object>,
+    /// Things the loader did not import and said so (a glTF directional light, say).
+    pub notes: Vec<String>,
+}
+
+/// Keyframes of the camera; absent tracks keep the rest camera's value.
+#[derive(Debug, Clone, Default)]
+pub struct CameraAnimation {
+    /// Camera position over time, metres.
+    pub position: Option<Track<DVec3>>,
+    /// Look-at point over time, metres.
+    pub look_at: Option<Track<DVec3>>,
+}
+
+/// A homogeneous medium filling a convex region.
+#[derive(Debug, Clone)]
+pub struct BoundedMedium {
+    /// Name (`name`, default `media[i]`).
+    pub name: String,
+    /// kt, albedo, phase, ambient.
+    pub medium: Medium,
+    /// The region at rest, world space.
+    pub shape: ConvexShape,
+    /// Offset of the region over time, metres (added to `shape`), if animated.
+    pub translation: Option<Track<DVec3>>,
+}
+
+/// A point light, or a spot light when `spot` is set.
+#[derive(Debug, Clone)]
+pub struct Light {
+    /// Name (`name`, default `lights[i]`).
+    pub name: String,
+    /// Position S over time, metres.
+    pub position: Track<DVec3>,
+    /// RGB radiant intensity I over time, W/sr (power per unit solid angle, emitted the same in
+    /// every direction of the light, or of the cone for a spot).
+    pub intensity: Track<DVec3>,
+    /// The cone of a spot light.
+    pub spot: Option<Spot>,
+}
+
+/// The cone of a spot light.
+#[derive(Debug, Clone)]
+pub struct Spot {
+    /// Cone axis over time, unit vector (keys are normalized when loaded).
+    pub direction: Track<DVec3>,
+    /// Half-angle of the cone, degrees, in (0, 85]: directions farther than this from the axis
+    /// are dark.
+    pub cone_angle_deg: f64,
+    /// Width of the soft edge inside the cone, degrees, in [0, cone_angle]: the intensity ramps
+    /// (smoothstep) from 1 at `cone_angle − soft_edge` to 0 at `cone_angle`. 0 (default) is a
+    /// hard edge.
+    pub soft_edge_deg: f64,
+    /// Length of the open-cone caster, metres (default 0.2).
+    pub cone_length: f64,
+    /// Number of sides of the open-cone caster (default 32, the paper's Fig. 7).
+    pub cone_segments: u32,
+    /// The caster in light space (light at the origin, axis +Z), built once.
+    pub(crate) cone_mesh: Arc<Mesh>,
+}
+
+impl Spot {
+    /// Fraction of the cone length by which the caster's apex sits behind the light: the light
+    /// must be strictly inside the open cone for its rim to be the silhouette.
+    pub const APEX_BEHIND: f64 = 0.05;
+
+    /// The open-cone caster in light space: the light at the origin looking along +Z.
+    ///
+    /// The cone's apex is `APEX_BEHIND · cone_length` behind the light, its rim at
+    /// `cone_length` in front, its front faces inward, so the light faces every triangle and the
+    /// rim is the silhouette. Its half-angle is chosen so that the rim polygon, seen from the
+    /// light, *circumscribes* the circular cone of `cone_angle` (the middle of each rim edge is
+    /// at exactly `cone_angle` from the axis): the hard cone test is inside the caster's
+    /// opening, and the two differ only in the thin slivers between circle and polygon.
+    pub fn cone_mesh(&self) -> &Mesh {
+        &self.cone_mesh
+    }
+
+    /// Builds the light-space caster (see [`Spot::cone_mesh`]).
+    pub(crate) fn build_cone(
+        cone_angle_deg: f64,
+        cone_length: f64,
+        segments: u32,
+    ) -> Result<Mesh, geometry::PrimitiveError> {
+        let eps = Self::APEX_BEHIND * cone_length;
+        let full = cone_length + eps;
+        // Rim radius ρ at distance `cone_length` from the light such that the edge midpoints
+        // (at ρ cos(π/n)) are seen at cone_angle: ρ = L tan α / cos(π/n).
+        let rho = cone_length * cone_angle_deg.to_radians().tan()
+            / (std::f64::consts::PI / f64::from(segments)).cos();
+        let beta = (rho / full).atan();
+        let mesh = geometry::primitives::cone_open(beta as f32, full as f32, segments)?;
+        let to_light = DMat4::from_translation(DVec3::new(0.0, 0.0, -eps));
+        Ok(mesh.transformed(&to_light.as_mat4()))
+    }
+}
+
+/// A stable identifier of an object: its index in [`Scene::objects`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ObjectId(pub u32);
+
+/// A Blinn–Phong material. Every renderer shades with [`Material::reflect`]: the radiance
+/// reflected toward the eye from a light whose normal irradiance at the point is E is
+/// `reflect(n, l, v) · E`, with the energy-normalized Blinn–Phong BRDF
+/// f = kd/π + ks (n+8)/(8π) cos^n θh (Akenine-Möller et al., *Real-Time Rendering*, 4th ed.,
+/// §9.8), θh the angle between the normal and the half vector of l and v.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    /// Diffuse reflectance kd, RGB in [0, 1]. Default [0.8, 0.8, 0.8].
+    pub diffuse: DVec3,
+    /// Specular reflectance ks, RGB in [0, 1]. Default [0, 0, 0].
+    pub specular: DVec3,
+    /// Blinn–Phong exponent n (> 0). Default 32.
+    pub shininess: f64,
+}
+
+impl Material {
+    /// f · cos θi for unit normal `n`, unit direction to the light `l` and unit direction to the
+    /// eye `v`; 0 when the light or the eye is below the surface. Multiply by the light's
+    /// normal irradiance (I e^(−kt r) / r², W/m²) for the reflected radiance.
+    pub fn reflect(&self, n: DVec3, l: DVec3, v: DVec3) -> DVec3 {
+        let cos_i = n.dot(l);
+        if cos_i <= 0.0 || n.dot(v) <= 0.0 {
+            return DVec3::ZERO;
+        }
+        let h = (l + v).normalize_or_zero();
+        let cos_h = n.dot(h).max(0.0);
+        let inv_pi = std::f64::consts::FRAC_1_PI;
+        let spec = (self.shininess + 8.0) * 0.125 * inv_pi * cos_h.powf(self.shininess);
+        (self.diffuse * inv_pi + self.specular * spec) * cos_i
+    }
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            diffuse: DVec3::splat(0.8),
+            specular: DVec3::ZERO,
+            shininess: 32.0,
+        }
+    }
+}
+
+/// A mesh placed in the scene.
+#[derive(Debug, Clone)]
+pub struct Object {
+    /// Stable identifier: the index in [`Scene::objects`].
+    pub id: ObjectId,
+    /// Name (`name`, default the mesh file stem or the primitive's name and index).
+    pub name: String,
+    /// The mesh in object space.
+    pub mesh: Arc<Mesh>,
+    /// Surface material.
+    pub material: Material,
+    /// Whether it casts shadows (surface and volumetric). Default true.
+    pub casts_shadow: bool,
+    /// Whether it is drawn. Default true; an invisible caster only casts shadows.
+    pub visible: bool,
+    /// Translation over time, metres.
+    pub translation: Track<DVec3>,
+    /// Rotation [rx, ry, rz] over time, degrees (R = Rz·Ry·Rx).
+    pub rotation_deg: Track<DVec3>,
+    /// Scale per axis (static), default [1, 1, 1].
+    pub scale: DVec3,
+    /// The world-space mesh of a static object, computed once.
+    pub(crate) static_world: Option<Arc<Mesh>>,
+}
+
+impl Object {
+    /// Whether the transform changes over time.
+    pub fn is_animated(&self) -> bool {
+        self.translation.keys().len() > 1 || self.rotation_deg.keys().len() > 1
+    }
+
+    /// world_from_object at time `t` (seconds).
+    pub fn world_from_object(&self, t: f64) -> DMat4 {
+        transform(
+            self.translation.sample(t),
+            self.rotation_deg.sample(t),
+            self.scale,
+        )
+    }
+
+    pub(crate) fn finish(mut self) -> Object {
+        self.static_world = if self.is_animated() {
+            None
+        } else {
+            Some(Arc::new(
+                self.mesh
+                    .transformed(&self.world_from_object(0.0).as_mat4()),
+            ))
+        };
+        self
+    }
+}
+
+/// T · Rz · Ry · Rx · S.
+pub(crate) fn transform(translation: DVec3, rotation_deg: DVec3, scale: DVec3) -> DMat4 {
+    let r = rotation_matrix(rotation_deg);
+    DMat4::from_translation(translation) * DMat4::from_mat3(r) * DMat4::from_scale(scale)
+}
+
+/// Rz(rz) · Ry(ry) · Rx(rx), angles in degrees.
+pub(crate) fn rotation_matrix(rotation_deg: DVec3) -> DMat3 {
+    DMat3::from_rotation_z(rotation_deg.z.to_radians())
+        * DMat3::from_rotation_y(rotation_deg.y.to_radians())
+        * DMat3::from_rotation_x(rotation_deg.x.to_radians())
+}
+
+impl Scene {
+    /// Total number of triangles of the drawn (visible) objects.
+    pub fn triangle_count(&self) -> usize {
+        self.objects
+            .iter()
+            .filter(|o| o.visible)
+            .map(|o| o.mesh.triangles.len())
+            .sum()
+    }
+
+    /// Whether anything moves or changes over time.
+    pub fn is_animated(&self) -> bool {
+        self.duration > 0.0
+    }
+}

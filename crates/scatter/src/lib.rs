@@ -7,15 +7,33 @@
 //! camera O to the foot T of the perpendicular from the light S onto the view line, `h` = |ST|,
 //! `theta` θ the angle at S from ST, `phi` φ = π/2 − θ, `u` = kt·h.
 //!
+//! Entry points: [`gamma`] (any [`Method`] by name), [`try_gamma`] (checked), [`gamma_bounded`]
+//! (convex media), and the per-pixel f32 fast path [`gamma_gl16_f32`]. Constants shared with the
+//! GPU shaders are in [`constants`], with [`wgsl_constants`] to emit them as WGSL.
+//!
 //! No GPU, no I/O; everything is available in f64 and the per-pixel evaluators also in f32.
 
+pub mod accuracy;
+pub mod constants;
 mod error;
+pub mod exact;
+mod gamma;
+mod geometry;
+pub mod gl;
+pub mod logpole;
 mod medium;
 mod method;
 mod phase;
+pub mod quadrature;
 mod shape;
 
+pub use constants::{H_MIN, TAYLOR4_EXP_T, wgsl_constants};
 pub use error::ScatterError;
+pub use gamma::{
+    RModel, check_gamma_args, gamma, gamma_bounded, gamma_f32, gamma_segment, j_segment, try_gamma,
+};
+pub use geometry::{Segment, SegmentF32};
+pub use gl::{gamma_gl8_f32, gamma_gl16_f32};
 pub use medium::Medium;
 pub use method::Method;
 pub use phase::Phase;

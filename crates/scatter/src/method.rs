@@ -7,6 +7,8 @@
 //! | `gl8-f32`, `gl16-f32` | the same in single precision (what the GPU runs) | f32 |
 //! | `exact` | E1 closed form (MATH.md §7c) where it is stable, adaptive quadrature elsewhere | f64 |
 //! | `quadrature` | globally adaptive Gauss–Kronrod (ground truth, ~1e−12 relative) | f64 |
+//! | `log-gl16x2` | beyond the paper: 2 × 16 Gauss–Legendre nodes in log-pole variables, ≤ 1e−5 (see [`crate::logpole`]) | f64 |
+//! | `log-gl16x2-f32` | the same in single precision | f32 |
 
 use crate::ScatterError;
 
@@ -28,11 +30,15 @@ pub enum Method {
     Exact,
     /// Globally adaptive Gauss–Kronrod quadrature (the ground truth).
     Quadrature,
+    /// Beyond the paper: 2 × 16 Gauss–Legendre nodes in log-pole variables, f64.
+    LogGl16x2,
+    /// [`Method::LogGl16x2`] in f32.
+    LogGl16x2F32,
 }
 
 impl Method {
     /// Every evaluator, in report order.
-    pub const ALL: [Method; 7] = [
+    pub const ALL: [Method; 9] = [
         Method::Taylor4,
         Method::Gl8,
         Method::Gl16,
@@ -40,6 +46,8 @@ impl Method {
         Method::Gl16F32,
         Method::Exact,
         Method::Quadrature,
+        Method::LogGl16x2,
+        Method::LogGl16x2F32,
     ];
 
     /// The evaluator's name, as [`Method::parse`] reads it.
@@ -52,6 +60,8 @@ impl Method {
             Method::Gl16F32 => "gl16-f32",
             Method::Exact => "exact",
             Method::Quadrature => "quadrature",
+            Method::LogGl16x2 => "log-gl16x2",
+            Method::LogGl16x2F32 => "log-gl16x2-f32",
         }
     }
 
@@ -69,7 +79,10 @@ impl Method {
 
     /// Whether the evaluator computes in single precision.
     pub fn is_f32(&self) -> bool {
-        matches!(self, Method::Gl8F32 | Method::Gl16F32)
+        matches!(
+            self,
+            Method::Gl8F32 | Method::Gl16F32 | Method::LogGl16x2F32
+        )
     }
 }
 

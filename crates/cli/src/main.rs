@@ -7,6 +7,10 @@ use clap::{Parser, Subcommand};
 mod accuracy;
 mod inscatter;
 mod mesh_info;
+mod diff;
+mod reference;
+mod render;
+mod scenes;
 
 /// Atmospheric single scattering with exact volumetric shadows
 /// (Biri, Arquès & Michelin, WSCG 2006, and beyond).
@@ -25,6 +29,14 @@ enum Command {
     Inscatter(inscatter::Args),
     /// Topology of a mesh file, and its silhouette for a light.
     MeshInfo(mesh_info::Args),
+    /// Render one frame of a scene to PNG (tone-mapped) or EXR (linear).
+    Render(render::Args),
+    /// Render the ground-truth reference image (slow), with its noise estimate.
+    Reference(reference::Args),
+    /// Compare an image against a reference: RMSE, relative RMSE, max abs, PSNR.
+    Diff(diff::Args),
+    /// List the built-in scenes.
+    Scenes(scenes::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -33,6 +45,10 @@ fn main() -> std::process::ExitCode {
         Command::Accuracy(args) => accuracy::run(args),
         Command::Inscatter(args) => inscatter::run(args),
         Command::MeshInfo(args) => mesh_info::run(args),
+        Command::Render(args) => render::run(args),
+        Command::Reference(args) => reference::run(args),
+        Command::Diff(args) => diff::run(args),
+        Command::Scenes(args) => scenes::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -59,20 +59,20 @@ pub enum ImageError {
         path: PathBuf,
     },
     /// Reading or decoding the file failed.
-    #[error("{}: cannot read image: {source}", path.display())]
+    #[error("{}: cannot read image: {error}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
         /// What went wrong.
-        source: ::image::ImageError,
+        error: ::image::ImageError,
     },
     /// Encoding or writing the file failed.
-    #[error("{}: cannot write image: {source}", path.display())]
+    #[error("{}: cannot write image: {error}", path.display())]
     Write {
         /// The file.
         path: PathBuf,
         /// What went wrong.
-        source: ::image::ImageError,
+        error: ::image::ImageError,
     },
 }
 
@@ -157,9 +157,9 @@ impl Image {
     /// Reads an `.exr` (linear) or a `.png` (sRGB decoded to linear [0, 1]) file.
     pub fn read(path: &Path) -> Result<Image, ImageError> {
         let format = FileFormat::from_path(path)?;
-        let read_err = |source| ImageError::Read {
+        let read_err = |error| ImageError::Read {
             path: path.to_path_buf(),
-            source,
+            error,
         };
         let decoded = ::image::ImageReader::open(path)
             .map_err(|e| read_err(::image::ImageError::IoError(e)))?
@@ -197,9 +197,9 @@ impl Image {
             })?;
         ::image::DynamicImage::ImageRgb32F(buf)
             .save_with_format(path, ::image::ImageFormat::OpenExr)
-            .map_err(|source| ImageError::Write {
+            .map_err(|error| ImageError::Write {
                 path: path.to_path_buf(),
-                source,
+                error,
             })
     }
 
@@ -225,9 +225,9 @@ pub fn write_png_srgb8(
         },
     )?;
     buf.save_with_format(path, ::image::ImageFormat::Png)
-        .map_err(|source| ImageError::Write {
+        .map_err(|error| ImageError::Write {
             path: path.to_path_buf(),
-            source,
+            error,
         })
 }
 

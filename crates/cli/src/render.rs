@@ -1,0 +1,202 @@
+//! `crepuscular render SCENE -o OUT`: renders one frame of a scene (a built-in name or a scene
+//! file) with the analytic CPU renderer (default), the reference renderer, or the GPU renderer.
+//!
+//! `OUT.png` is tone-mapped with the scene's exposure and operator (sRGB, 8 bit); `OUT.exr` is
+//! linear HDR radiance (32-bit float).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use cpu::{AnalyticOptions, BoundedModel, Image, LitIntegration, ReferenceOptions, World};
+
+/// Which renderer draws the frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Renderer {
+    /// The analytic CPU renderer: the paper's method, exact per pixel.
+    Cpu,
+    /// The wgpu real-time renderer.
+    Gpu,
+    /// The ground-truth reference renderer (slow).
+    Reference,
+}
+
+/// How lit sub-segments are integrated (analytic renderer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Lit {
+    /// Γ over each lit sub-segment directly.
+    Direct,
+    /// The paper's sum of differences.
+    Differences,
+}
+
+/// Bounded media light paths (analytic renderer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Bounded {
+    /// Exact in-medium path at every node.
+    Exact,
+    /// The paper's constant R.
+    ConstantR,
+}
+
+/// Arguments of `render`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A built-in scene name (see `crepuscular scenes`) or a scene file (.toml, .gltf, .glb).
+    pub scene: String,
+    /// Output image: .png (tone-mapped) or .exr (linear HDR).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Renderer.
+    #[arg(long, value_enum, default_value_t = Renderer::Cpu)]
+    pub renderer: Renderer,
+    /// Image size WxH in pixels (default: the scene's resolution).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(usize, usize)>,
+    /// Time of the frame, seconds.
+    #[arg(long, default_value_t = 0.0)]
+    pub time: f64,
+    /// In-scattering evaluator: taylor4, gl8, gl16, gl8-f32, gl16-f32, exact, quadrature.
+    #[arg(long, default_value = "gl16")]
+    pub evaluator: String,
+    /// Lit sub-segment integration (cpu renderer).
+    #[arg(long, value_enum, default_value_t = Lit::Direct)]
+    pub lit: Lit,
+    /// Light paths in bounded media (cpu renderer).
+    #[arg(long, value_enum, default_value_t = Bounded::Exact)]
+    pub bounded: Bounded,
+    /// Samples per light per media piece of each ray (reference renderer).
+    #[arg(long, default_value_t = 256)]
+    pub spp: u32,
+    /// Print the time spent preparing and rendering.
+    #[arg(long)]
+    pub timings: bool,
+}
+
+/// Parses "WxH".
+pub fn parse_size(s: &str) -> Result<(usize, usize), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size '{s}' is not WxH (e.g. 800x600)"))?;
+    let w: usize = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("width '{w}' is not a number"))?;
+    let h: usize = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("height '{h}' is not a number"))?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("size {w}x{h} must be between 1x1 and 16384x16384"));
+    }
+    Ok((w, h))
+}
+
+/// Loads a scene by name or path and evaluates the frame at `time`.
+pub fn load_frame(scene_arg: &str, time: f64) -> anyhow::Result<(scene::Scene, scene::Frame)> {
+    if !time.is_finite() {
+        bail!("--time {time} is not a finite number of seconds");
+    }
+    let s = scene::load(scene_arg).with_context(|| format!("cannot load scene '{scene_arg}'"))?;
+    let frame = s.frame(time);
+    Ok((s, frame))
+}
+
+/// The image size: `--size` or the scene camera's resolution.
+pub fn image_size(size: Option<(usize, usize)>, frame: &scene::Frame) -> (usize, usize) {
+    size.unwrap_or_else(|| {
+        let [w, h] = frame.camera.resolution();
+        (w as usize, h as usize)
+    })
+}
+
+/// Writes an image: PNG tone-mapped with `tm`, EXR linear.
+pub fn write_image(path: &Path, image: &Image, tm: &scene::ToneMapping) -> anyhow::Result<()> {
+    match cpu::image::FileFormat::from_path(path)? {
+        cpu::image::FileFormat::Exr => image.write_exr(path)?,
+        cpu::image::FileFormat::Png => {
+            let bytes = image.to_rgb8(|p| tm.encode_u8(p));
+            cpu::image::write_png_srgb8(path, image.width, image.height, &bytes)?;
+        }
+    }
+    Ok(())
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    // Check the output name before any work.
+    cpu::image::FileFormat::from_path(&args.output)?;
+    let method = scatter::Method::parse(&args.evaluator)
+        .with_context(|| format!("--evaluator '{}'", args.evaluator))?;
+    let (_, frame) = load_frame(&args.scene, args.time)?;
+    let (w, h) = image_size(args.size, &frame);
+    let image = match args.renderer {
+        Renderer::Gpu => bail!(
+            "the GPU renderer is not built into `render` yet; use --renderer cpu (default) or \
+             --renderer reference"
+        ),
+        Renderer::Cpu => {
+            let t0 = Instant::now();
+            let world = World::new(&frame);
+            let options = AnalyticOptions {
+                method,
+                lit: match args.lit {
+                    Lit::Direct => LitIntegration::Direct,
+                    Lit::Differences => LitIntegration::Differences,
+                },
+                bounded: match args.bounded {
+                    Bounded::Exact => BoundedModel::Exact,
+                    Bounded::ConstantR => BoundedModel::ConstantR,
+                },
+                ..AnalyticOptions::default()
+            };
+            let t1 = Instant::now();
+            let (image, stats) = cpu::analytic::render(&world, w, h, &options);
+            let t2 = Instant::now();
+            for note in &world.notes {
+                eprintln!("note: {note}");
+            }
+            if stats.inconsistent_walks > 0 {
+                eprintln!(
+                    "note: {} pixel-light walks reached a negative shadow count (clamped)",
+                    stats.inconsistent_walks
+                );
+            }
+            if args.timings {
+                eprintln!(
+                    "prepare {:.1} ms (BVHs, casters), render {:.1} ms ({} shadow planes and caps, \
+                     {} tile entries), {}x{}, {} threads",
+                    (t1 - t0).as_secs_f64() * 1e3,
+                    (t2 - t1).as_secs_f64() * 1e3,
+                    stats.flip_surfaces,
+                    stats.bin_entries,
+                    w,
+                    h,
+                    rayon::current_num_threads()
+                );
+            }
+            image
+        }
+        Renderer::Reference => {
+            let world = World::new(&frame);
+            for note in &world.notes {
+                eprintln!("note: {note}");
+            }
+            let out = crate::reference::render_with_progress(
+                &world,
+                w,
+                h,
+                &ReferenceOptions {
+                    spp: args.spp,
+                    seed: 0,
+                },
+            )?;
+            eprintln!(
+                "estimated relative RMSE (noise) {:.3e} at {} spp",
+                out.relative_noise, out.spp
+            );
+            out.image
+        }
+    };
+    write_image(&args.output, &image, &frame.tone_mapping)?;
+    Ok(())
+}

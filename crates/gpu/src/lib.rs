@@ -4,10 +4,13 @@
 //! Modules:
 //! * [`context`]: instance/adapter/device with a forced-backend option and a clear error when
 //!   no adapter exists.
+//! * [`gamma`]: Γ in WGSL (`gl16`, `gl8`, `taylor4`, bounded `gl16`) with constants generated
+//!   from crepuscular-scatter, and a compute pass evaluating it for a batch of segments.
 //! * [`target`]: HDR float targets (`Rgba32Float` where blendable, else `Rgba16Float`), the
 //!   add/subtract blend states, linear readback.
 //! * [`tonemap`]: the display transform (exposure, ACES/Reinhard/clamp, sRGB) as a GPU pass.
 pub mod context;
+pub mod gamma;
 pub mod shaders;
 pub mod target;
 pub mod tonemap;

@@ -4,7 +4,11 @@
 
 /// (file name, complete source) of every shader module the renderer creates.
 pub fn all() -> Vec<(&'static str, String)> {
-    vec![("tonemap.wgsl", include_str!("tonemap.wgsl").to_string())]
+    vec![
+        ("tonemap.wgsl", include_str!("tonemap.wgsl").to_string()),
+        ("gamma.wgsl", crate::gamma::library_wgsl()),
+        ("gamma_batch.wgsl", crate::gamma::batch_wgsl()),
+    ]
 }
 
 #[cfg(test)]

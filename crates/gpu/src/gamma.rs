@@ -1,0 +1,399 @@
+//! Γ in WGSL: the in-scattering of a point light along a view-ray segment, evaluated per pixel
+//! (or per vertex) on the GPU, and a compute pass that evaluates it for a batch of segments.
+//!
+//! `gamma.wgsl` holds the WGSL twins of crepuscular-scatter's f32 evaluators:
+//! * `gamma_gl16`: 16-node Gauss–Legendre in the cancellation-free φ-form (MATH.md §7a), the
+//!   default per-pixel evaluator (max relative error ≤ 2.2e−3 on the visible domain);
+//! * `gamma_gl8`: the same with 8 nodes (the budget evaluator);
+//! * `gamma_taylor4`: the paper's degree-4 Taylor formula about θ = 0 (its eq. 2, MATH.md §4);
+//! * `gamma_bounded_gl16`: a convex bounded medium with the exact in-medium light path at every
+//!   node (MATH.md §6).
+//!
+//! The numbers (Gauss–Legendre nodes and weights, the Taylor coefficient polynomials P_i(u),
+//! H_MIN) exist once, in `scatter::constants`: [`library_wgsl`] prepends
+//! `scatter::wgsl_constants()` to the WGSL at pipeline-creation time, so no constant is retyped.
+//! The phase-dependent Taylor factors come from `scatter::Phase::taylor4_series` through
+//! [`PhaseUniform`].
+//!
+//! [`GammaBatch`] runs `cs_gamma_batch` over a list of [`GammaQuery`]; the tests compare it with
+//! `scatter::gamma_gl16_f32` on the accuracy grid (`scatter::accuracy::visible_grid`).
+
+use glam::Vec3;
+use scatter::{ConvexShape, Phase};
+use wgpu::util::DeviceExt;
+
+use crate::GpuContext;
+use crate::target::{ReadbackError, read_buffer};
+
+/// The Γ evaluators available in WGSL.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GpuMethod {
+    /// 16-node Gauss–Legendre, φ-form, f32 (the default).
+    Gl16,
+    /// 8-node Gauss–Legendre, φ-form, f32.
+    Gl8,
+    /// The paper's degree-4 Taylor formula.
+    Taylor4,
+}
+
+impl GpuMethod {
+    /// The code `gamma_batch.wgsl` and the renderer's shaders switch on.
+    pub fn code(self) -> u32 {
+        match self {
+            GpuMethod::Gl16 => 0,
+            GpuMethod::Gl8 => 1,
+            GpuMethod::Taylor4 => 2,
+        }
+    }
+
+    /// The name shared with `scatter::Method` (`gl16`, `gl8`, `taylor4`).
+    pub fn name(self) -> &'static str {
+        match self {
+            GpuMethod::Gl16 => "gl16",
+            GpuMethod::Gl8 => "gl8",
+            GpuMethod::Taylor4 => "taylor4",
+        }
+    }
+}
+
+/// The WGSL library of Γ evaluators: scatter's generated constants followed by `gamma.wgsl`.
+pub fn library_wgsl() -> String {
+    let mut source = scatter::wgsl_constants();
+    source.push('\n');
+    source.push_str(include_str!("gamma.wgsl"));
+    source
+}
+
+/// The complete source of the batch compute shader.
+pub fn batch_wgsl() -> String {
+    let mut source = library_wgsl();
+    source.push('\n');
+    source.push_str(include_str!("gamma_batch.wgsl"));
+    source
+}
+
+/// Rust twin of `PhaseParams` in `gamma.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct PhaseUniform {
+    /// 0 isotropic, 1 Rayleigh, 2 Henyey–Greenstein, 3 hazy Mie, 4 murky Mie.
+    pub kind: u32,
+    /// Henyey–Greenstein asymmetry g (0 for the others).
+    pub g: f32,
+    /// b4 of the phase's Taylor-4 series.
+    pub b4: f32,
+    /// Padding.
+    pub _pad: f32,
+    /// b0..b3 of the phase's Taylor-4 series (`Phase::taylor4_series`).
+    pub series: [f32; 4],
+}
+
+impl PhaseUniform {
+    /// The uniform of `phase`.
+    pub fn new(phase: &Phase) -> PhaseUniform {
+        let (kind, g) = match *phase {
+            Phase::Isotropic => (0, 0.0),
+            Phase::Rayleigh => (1, 0.0),
+            Phase::HenyeyGreenstein { g } => (2, g as f32),
+            Phase::HazyMie => (3, 0.0),
+            Phase::MurkyMie => (4, 0.0),
+        };
+        let b = phase.taylor4_series().map(|v| v as f32);
+        PhaseUniform {
+            kind,
+            g,
+            b4: b[4],
+            _pad: 0.0,
+            series: [b[0], b[1], b[2], b[3]],
+        }
+    }
+}
+
+/// The largest number of half-spaces a GPU convex medium may have (`MAX_SHAPE_PLANES`).
+pub const MAX_SHAPE_PLANES: usize = 32;
+
+/// Rust twin of `Shape` in `gamma.wgsl`: a convex region as the GPU sees it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ShapeUniform {
+    /// 0 unbounded (fills space), 1 sphere, 2 half-spaces.
+    pub kind: u32,
+    /// Number of used entries of `planes`.
+    pub plane_count: u32,
+    /// Padding.
+    pub _pad: [u32; 2],
+    /// Sphere centre (xyz) and radius (w), scene units.
+    pub sphere: [f32; 4],
+    /// Half-spaces n·x ≤ w: outward unit normal (xyz) and offset (w).
+    pub planes: [[f32; 4]; MAX_SHAPE_PLANES],
+}
+
+/// Why a convex shape cannot go to the GPU.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShapeError {
+    /// A polyhedron with more half-spaces than the shader holds.
+    #[error("convex medium has {planes} planes; the GPU renderer holds at most {max}")]
+    TooManyPlanes {
+        /// Planes of the shape.
+        planes: usize,
+        /// [`MAX_SHAPE_PLANES`].
+        max: usize,
+    },
+}
+
+impl ShapeUniform {
+    /// A medium that fills all of space.
+    pub fn unbounded() -> ShapeUniform {
+        ShapeUniform {
+            kind: 0,
+            plane_count: 0,
+            _pad: [0; 2],
+            sphere: [0.0; 4],
+            planes: [[0.0; 4]; MAX_SHAPE_PLANES],
+        }
+    }
+
+    /// The uniform of a bounded convex shape.
+    pub fn new(shape: &ConvexShape) -> Result<ShapeUniform, ShapeError> {
+        let mut out = ShapeUniform::unbounded();
+        match shape {
+            ConvexShape::Sphere { center, radius } => {
+                out.kind = 1;
+                out.sphere = [
+                    center.x as f32,
+                    center.y as f32,
+                    center.z as f32,
+                    *radius as f32,
+                ];
+            }
+            ConvexShape::Box { min, max } => {
+                out.kind = 2;
+                out.plane_count = 6;
+                for axis in 0..3 {
+                    let mut n = [0.0f32; 3];
+                    n[axis] = 1.0;
+                    out.planes[2 * axis] = [n[0], n[1], n[2], max[axis] as f32];
+                    n[axis] = -1.0;
+                    out.planes[2 * axis + 1] = [n[0], n[1], n[2], -min[axis] as f32];
+                }
+            }
+            ConvexShape::Polyhedron { planes } => {
+                if planes.len() > MAX_SHAPE_PLANES {
+                    return Err(ShapeError::TooManyPlanes {
+                        planes: planes.len(),
+                        max: MAX_SHAPE_PLANES,
+                    });
+                }
+                out.kind = 2;
+                out.plane_count = planes.len() as u32;
+                for (slot, (n, offset)) in out.planes.iter_mut().zip(planes) {
+                    *slot = [n.x as f32, n.y as f32, n.z as f32, *offset as f32];
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// One segment to evaluate: Γ over [x_a, x_b] of the ray origin + x·dir for a light at `light`
+/// in a medium of extinction `kt`. Rust twin of `GammaQuery` in `gamma_batch.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GammaQuery {
+    /// Camera position O, scene units.
+    pub origin: [f32; 3],
+    /// Extinction kt per scene unit.
+    pub kt: f32,
+    /// Unit view direction ω.
+    pub dir: [f32; 3],
+    /// Segment start, distance from O.
+    pub x_a: f32,
+    /// Light position S, scene units.
+    pub light: [f32; 3],
+    /// Segment end, distance from O.
+    pub x_b: f32,
+}
+
+impl GammaQuery {
+    /// A query from glam vectors.
+    pub fn new(kt: f32, origin: Vec3, dir: Vec3, x_a: f32, x_b: f32, light: Vec3) -> Self {
+        GammaQuery {
+            origin: origin.to_array(),
+            kt,
+            dir: dir.to_array(),
+            x_a,
+            light: light.to_array(),
+            x_b,
+        }
+    }
+}
+
+/// Rust twin of `BatchParams` in `gamma_batch.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct BatchUniform {
+    phase: PhaseUniform,
+    method: u32,
+    count: u32,
+    _pad: [u32; 2],
+}
+
+/// The batch compute pass: Γ of many segments with one phase function and one method.
+pub struct GammaBatch {
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl GammaBatch {
+    /// Compiles `cs_gamma_batch`.
+    pub fn new(context: &GpuContext) -> GammaBatch {
+        let module = context
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("gamma_batch.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(batch_wgsl().into()),
+            });
+        let pipeline = context
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("gamma batch pipeline"),
+                layout: None,
+                module: &module,
+                entry_point: Some("cs_gamma_batch"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        GammaBatch { pipeline }
+    }
+
+    /// Γ (per unit σs and intensity) of every query, in order.
+    pub fn evaluate(
+        &self,
+        context: &GpuContext,
+        method: GpuMethod,
+        phase: &Phase,
+        queries: &[GammaQuery],
+    ) -> Result<Vec<f32>, ReadbackError> {
+        if queries.is_empty() {
+            return Ok(Vec::new());
+        }
+        let device = &context.device;
+        let uniform = BatchUniform {
+            phase: PhaseUniform::new(phase),
+            method: method.code(),
+            count: queries.len() as u32,
+            _pad: [0; 2],
+        };
+        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("gamma batch params"),
+            contents: bytemuck::bytes_of(&uniform),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("gamma batch queries"),
+            contents: bytemuck::cast_slice(queries),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let size = (queries.len() * 4) as u64;
+        let output = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gamma batch results"),
+            size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let staging = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gamma batch staging"),
+            size,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("gamma batch bind group"),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: input.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: output.as_entire_binding(),
+                },
+            ],
+        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("gamma batch encoder"),
+        });
+        encoder.push_debug_group("gamma batch");
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("gamma batch pass"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups((queries.len() as u32).div_ceil(64), 1, 1);
+        }
+        encoder.pop_debug_group();
+        encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, size);
+        context.queue.submit([encoder.finish()]);
+        let bytes = read_buffer(context, &staging)?;
+        Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phase_uniform_carries_the_taylor_series_of_scatter() {
+        let phase = Phase::HenyeyGreenstein { g: 0.7 };
+        let u = PhaseUniform::new(&phase);
+        let b = phase.taylor4_series();
+        assert_eq!(u.kind, 2);
+        assert_eq!(u.g, 0.7f32);
+        assert_eq!(
+            u.series,
+            [b[0] as f32, b[1] as f32, b[2] as f32, b[3] as f32]
+        );
+        assert_eq!(u.b4, b[4] as f32);
+    }
+
+    #[test]
+    fn box_becomes_six_half_spaces_that_contain_exactly_the_box() {
+        let shape = ConvexShape::aabb(
+            glam::DVec3::new(-1.0, 0.0, 2.0),
+            glam::DVec3::new(1.0, 3.0, 4.0),
+        )
+        .unwrap();
+        let u = ShapeUniform::new(&shape).unwrap();
+        assert_eq!((u.kind, u.plane_count), (2, 6));
+        let inside = |p: [f32; 3]| {
+            u.planes[..6]
+                .iter()
+                .all(|q| q[0] * p[0] + q[1] * p[1] + q[2] * p[2] <= q[3])
+        };
+        assert!(inside([0.0, 1.0, 3.0]));
+        assert!(inside([1.0, 3.0, 4.0]));
+        assert!(!inside([1.1, 1.0, 3.0]));
+        assert!(!inside([0.0, -0.1, 3.0]));
+        assert!(!inside([0.0, 1.0, 4.5]));
+    }
+
+    #[test]
+    fn too_many_planes_is_an_error_naming_the_count() {
+        let planes: Vec<(glam::DVec3, f64)> = (0..40)
+            .map(|i| {
+                let a = i as f64 * 0.157;
+                (glam::DVec3::new(a.cos(), a.sin(), 0.0), 1.0)
+            })
+            .collect();
+        let shape = ConvexShape::Polyhedron { planes };
+        let err = ShapeUniform::new(&shape).unwrap_err();
+        assert!(err.to_string().contains("40 planes"), "{err}");
+    }
+}

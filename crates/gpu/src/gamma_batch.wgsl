@@ -1,0 +1,43 @@
+// Evaluates Γ for a batch of segments in a compute shader: the agreement test of the WGSL
+// evaluators with the Rust f32 ones (compiled after the constant prelude and gamma.wgsl).
+
+// Rust twin: `GammaQuery` in gamma.rs.
+struct GammaQuery {
+    origin: vec3<f32>,
+    kt: f32,
+    dir: vec3<f32>,
+    x_a: f32,
+    light: vec3<f32>,
+    x_b: f32,
+}
+
+// Rust twin: `BatchUniform` in gamma.rs.
+struct BatchParams {
+    phase: PhaseParams,
+    // 0 = gl16, 1 = gl8, 2 = taylor4.
+    method: u32,
+    count: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: BatchParams;
+@group(0) @binding(1) var<storage, read> queries: array<GammaQuery>;
+@group(0) @binding(2) var<storage, read_write> results: array<f32>;
+
+@compute @workgroup_size(64)
+fn cs_gamma_batch(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.count {
+        return;
+    }
+    let q = queries[i];
+    let s = seg_new(q.kt, q.origin, q.dir, q.x_a, q.x_b, q.light);
+    var value: f32;
+    switch params.method {
+        case 1u: { value = gamma_gl8(s, params.phase); }
+        case 2u: { value = gamma_taylor4(s, params.phase); }
+        default: { value = gamma_gl16(s, params.phase); }
+    }
+    results[i] = value;
+}

@@ -104,6 +104,11 @@ pub struct FrameSpot {
     /// The open-cone caster at the light, world space: shadows everything outside the cone for
     /// this light only; not drawn.
     pub caster: Arc<Mesh>,
+    /// The same caster in cone space (light at the origin, axis +Z; see
+    /// [`crate::Spot::cone_mesh`]), for renderers that keep object-space casters.
+    pub cone_mesh: Arc<Mesh>,
+    /// Cone space → world: rotation taking +Z to `direction`, then translation to the light.
+    pub world_from_cone: DMat4,
 }
 
 impl FrameSpot {
@@ -131,7 +136,10 @@ pub struct FrameObject {
     pub name: String,
     /// The mesh in world space (shared, not copied, for static objects).
     pub mesh: Arc<Mesh>,
-    /// The transform that placed it.
+    /// The mesh in object space (shared with the scene), for renderers that keep object-space
+    /// casters and update only their transform.
+    pub object_mesh: Arc<Mesh>,
+    /// The transform that placed it: `mesh` = `object_mesh` transformed by this.
     pub world_from_object: DMat4,
     /// Surface material.
     pub material: Material,
@@ -248,7 +256,7 @@ impl Scene {
                     h.vec(direction);
                     let half_angle = s.cone_angle_deg.to_radians();
                     let soft_edge = s.soft_edge_deg.to_radians();
-                    let light_from_cone = DMat4::from_rotation_translation(
+                    let world_from_cone = DMat4::from_rotation_translation(
                         DQuat::from_rotation_arc(DVec3::Z, direction),
                         position,
                     );
@@ -258,7 +266,9 @@ impl Scene {
                         soft_edge,
                         cos_half_angle: half_angle.cos(),
                         cos_inner: (half_angle - soft_edge).cos(),
-                        caster: Arc::new(s.cone_mesh.transformed(&light_from_cone.as_mat4())),
+                        caster: Arc::new(s.cone_mesh.transformed(&world_from_cone.as_mat4())),
+                        cone_mesh: Arc::clone(&s.cone_mesh),
+                        world_from_cone,
                     }
                 });
                 FrameLight {
@@ -288,6 +298,7 @@ impl Scene {
                     id: o.id,
                     name: o.name.clone(),
                     mesh,
+                    object_mesh: Arc::clone(&o.mesh),
                     world_from_object,
                     material: o.material,
                     casts_shadow: o.casts_shadow,

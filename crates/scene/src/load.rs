@@ -131,6 +131,12 @@ impl Cx<'_, '_> {
         }
     }
 
+    /// Keys of the table at `f`, sorted by where they appear in the file.
+    fn in_file_order<'k>(&self, f: &FieldPath, mut keys: Vec<&'k str>) -> Vec<&'k str> {
+        keys.sort_by_key(|k| self.map.span_of(&f.key(k)).start);
+        keys
+    }
+
     fn count(&self, f: &FieldPath, v: Option<u32>, default: u32, min: u32) -> R<u32> {
         let v = v.unwrap_or(default);
         const MAX: u32 = 1 << 16;
@@ -402,6 +408,7 @@ impl Cx<'_, '_> {
         .into_iter()
         .flatten()
         .collect();
+        let given = self.in_file_order(f, given);
         if given.is_empty() {
             return self.err(
                 f,
@@ -597,6 +604,7 @@ impl Cx<'_, '_> {
         .into_iter()
         .flatten()
         .collect();
+        let given = self.in_file_order(f, given);
         if given.is_empty() {
             return self.err(f, format!("an object needs a shape: one of {SHAPES}"));
         }
@@ -614,6 +622,23 @@ impl Cx<'_, '_> {
         // (mesh, base colour, name suffix)
         let parts: Vec<(Mesh, Option<DVec3>, String)> = if let Some(name) = &o.mesh {
             let meshes = self.mesh_file(&sf, name)?;
+            if o.casts_shadow.unwrap_or(true) {
+                for (mesh, _) in &meshes {
+                    let valid = geometry::Topology::new(mesh)
+                        .map_err(geometry::TopologyError::from)
+                        .and_then(|t| t.validate(mesh, false));
+                    if let Err(e) = valid {
+                        return Err(SceneError::MeshLoad {
+                            at: self.map.location_of(&sf),
+                            field: sf.to_string(),
+                            file: self.display_path(name),
+                            message: format!(
+                                "not a valid shadow caster: {e} (repair the mesh, or set casts_shadow = false)"
+                            ),
+                        });
+                    }
+                }
+            }
             let n = meshes.len();
             meshes
                 .into_iter()

@@ -6,9 +6,12 @@
 //! hit — `obvhs` 1.1 µs per ray (build 100 ms), `bvh` 0.12 14.7 µs per ray (build 85 ms; its
 //! iterator yields every box the ray enters, with no early exit on the closest hit).
 //!
-//! Traversal runs in f32 (the library's node format); every ray–triangle test is Möller–Trumbore
-//! (1997) in f64 on the mesh's f32 positions, two-sided, with t in the closed range asked
-//! for. A [`TriangleBvh`] is immutable after construction and `Sync`: share one `&TriangleBvh`
+//! Traversal runs in f32 (the library's node format), on a ray that starts a little behind the
+//! query origin (see `TraversalRay`: obvhs 0.3 skips boxes within 1e−4 of the traversal origin);
+//! every ray–triangle test is Möller–Trumbore (1997) in f64 on the mesh's f32 positions,
+//! two-sided, with t in the closed range asked for. A ray grazing a node box within f32
+//! rounding of its boundary can still be culled, but triangle boxes are padded by 1e−5 of the
+//! scene diagonal so that this needs a ray some 40 scene diagonals long. A [`TriangleBvh`] is immutable after construction and `Sync`: share one `&TriangleBvh`
 //! across rayon threads.
 
 use glam::{DVec3, Vec3, Vec3A};
@@ -30,6 +33,15 @@ pub struct Hit {
     /// Unit geometric normal of the front face, normalize((b − a) × (c − a)), whichever side
     /// the ray came from.
     pub normal: DVec3,
+}
+
+/// A triangle's padded bounding box, the primitive the hierarchy is built over.
+struct PaddedBox(obvhs::aabb::Aabb);
+
+impl obvhs::Boundable for PaddedBox {
+    fn aabb(&self) -> obvhs::aabb::Aabb {
+        self.0
+    }
 }
 
 /// A BVH over a mesh's triangles (see the module doc).
@@ -80,23 +92,51 @@ fn intersect(
     (t >= t_min && t <= t_max).then_some((t, u, v))
 }
 
-fn to_ray(origin: DVec3, direction: DVec3, t_min: f64, t_max: f64) -> Option<Ray> {
+/// The f32 traversal ray for an f64 query, and the map from query t to traversal t.
+///
+/// `obvhs` 0.3's CWBVH node test clamps its entry distance to 1e−4 (in units of the ray
+/// direction) and ignores the ray's own t_min, so a box the query ray leaves within that
+/// distance of its origin — a flat box around a triangle just in front of the origin, say —
+/// would be skipped. The traversal ray therefore starts `BACKOFF` (plus a margin for the f32
+/// rounding of the origin) behind the query origin, along the unit direction; the exact range
+/// is enforced by the f64 triangle test on the original ray. Negative-zero direction
+/// components are made positive (see below).
+struct TraversalRay {
+    ray: Ray,
+    /// |direction| of the query: traversal t = query t · scale + offset.
+    scale: f64,
+    offset: f64,
+}
+
+/// Unit-direction distance the traversal ray starts behind the query origin; > 1e−4.
+const BACKOFF: f64 = 1e-3;
+
+fn to_ray(origin: DVec3, direction: DVec3, t_min: f64, t_max: f64) -> Option<TraversalRay> {
     if !(origin.is_finite() && direction.is_finite()) || direction == DVec3::ZERO {
         return None;
     }
     if t_min.is_nan() || t_max.is_nan() || t_max < t_min {
         return None;
     }
-    // Widen the f32 traversal range by a little so that f32 rounding never culls a hit the f64
-    // test accepts; the exact range is enforced by the f64 triangle test.
-    let lo = (t_min as f32).next_down();
-    let hi = (t_max as f32).next_up();
-    Some(Ray::new(
-        Vec3A::from(origin.as_vec3()),
-        Vec3A::from(direction.as_vec3()),
-        lo,
-        hi,
-    ))
+    let scale = direction.length();
+    let unit = direction / scale;
+    // The f32 origin is within 2⁻²³·|origin| of the f64 one in each axis.
+    // A negative t_min (a query behind the origin) moves the traversal origin back further.
+    let offset = BACKOFF + 1e-6 * origin.abs().max_element() + (-t_min * scale).max(0.0);
+    let lo = ((t_min * scale + offset) as f32).next_down();
+    let hi = ((t_max * scale + offset) as f32).next_up();
+    Some(TraversalRay {
+        ray: Ray::new(
+            Vec3A::from((origin - offset * unit).as_vec3()),
+            // + 0.0 turns −0.0 into +0.0: obvhs 0.3 takes the slab order from `d < 0` but the
+            // inverse's sign from signum(d), which disagree on −0.0 and miss every box.
+            Vec3A::from(unit.as_vec3() + Vec3::ZERO),
+            lo,
+            hi,
+        ),
+        scale,
+        offset,
+    })
 }
 
 impl TriangleBvh {
@@ -104,17 +144,25 @@ impl TriangleBvh {
     pub fn new(mesh: &Mesh) -> Result<TriangleBvh, MeshDataError> {
         mesh.check()?;
         let corners: Vec<[Vec3; 3]> = (0..mesh.triangles.len()).map(|t| mesh.corners(t)).collect();
-        let tris: Vec<obvhs::triangle::Triangle> = corners
+        // Every triangle's box is padded by a small fraction of the scene's size, so that a ray
+        // through a vertex or along an edge lying on a node's boundary is not culled by the f32
+        // slab test's rounding (about 2.4e−7 of the distance travelled; the pad covers rays up
+        // to ~40 scene diagonals long).
+        let bounds = mesh.bounds();
+        let pad = 1e-5 * (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE)
+            + 1e-6 * bounds.min.abs().max(bounds.max.abs()).max_element();
+        let boxes: Vec<PaddedBox> = corners
             .iter()
-            .map(|&[a, b, c]| obvhs::triangle::Triangle {
-                v0: a.into(),
-                v1: b.into(),
-                v2: c.into(),
+            .map(|&[a, b, c]| {
+                PaddedBox(obvhs::aabb::Aabb {
+                    min: (a.min(b).min(c) - Vec3::splat(pad)).into(),
+                    max: (a.max(b).max(c) + Vec3::splat(pad)).into(),
+                })
             })
             .collect();
         let mut build_time = std::time::Duration::ZERO;
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
-            &tris,
+        let bvh = obvhs::cwbvh::builder::build_cwbvh(
+            &boxes,
             obvhs::BvhBuildParams::medium_build(),
             &mut build_time,
         );
@@ -135,10 +183,10 @@ impl TriangleBvh {
         t_min: f64,
         t_max: f64,
     ) -> Option<Hit> {
-        let ray = to_ray(origin, direction, t_min, t_max)?;
+        let traversal = to_ray(origin, direction, t_min, t_max)?;
         let mut best: Option<(f64, u32, f64, f64)> = None;
         let mut hit = RayHit::none();
-        self.bvh.ray_traverse(ray, &mut hit, |_, id| {
+        self.bvh.ray_traverse(traversal.ray, &mut hit, |_, id| {
             let triangle = self.bvh.primitive_indices[id];
             let limit = best.map_or(t_max, |b| b.0);
             match intersect(
@@ -152,7 +200,8 @@ impl TriangleBvh {
                     if best.is_none_or(|b| t < b.0) {
                         best = Some((t, triangle, u, v));
                     }
-                    (t as f32).next_up()
+                    // Prune with a traversal distance no shorter than the exact one.
+                    ((t * traversal.scale + traversal.offset) as f32).next_up()
                 }
                 None => f32::INFINITY,
             }
@@ -183,10 +232,10 @@ impl TriangleBvh {
         t_max: f64,
         mut accept: impl FnMut(u32) -> bool,
     ) -> bool {
-        let Some(ray) = to_ray(origin, direction, t_min, t_max) else {
+        let Some(traversal) = to_ray(origin, direction, t_min, t_max) else {
             return false;
         };
-        let miss = self.bvh.ray_traverse_miss(ray, |_, id| {
+        let miss = self.bvh.ray_traverse_miss(traversal.ray, |_, id| {
             let triangle = self.bvh.primitive_indices[id];
             match intersect(
                 self.corners[triangle as usize],
@@ -212,10 +261,10 @@ impl TriangleBvh {
         t_max: f64,
         mut visit: impl FnMut(u32, f64),
     ) {
-        let Some(ray) = to_ray(origin, direction, t_min, t_max) else {
+        let Some(traversal) = to_ray(origin, direction, t_min, t_max) else {
             return;
         };
-        self.bvh.ray_traverse_anyhit(ray, |_, id| {
+        self.bvh.ray_traverse_anyhit(traversal.ray, |_, id| {
             let triangle = self.bvh.primitive_indices[id];
             if let Some((t, _, _)) = intersect(
                 self.corners[triangle as usize],
@@ -227,5 +276,95 @@ impl TriangleBvh {
                 visit(triangle, t);
             }
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn assert_sync<T: Sync + Send>() {}
+
+    #[test]
+    fn closest_and_any_hit_agree_with_brute_force() {
+        assert_sync::<TriangleBvh>();
+        let mut mesh = crate::primitives::torus(1.0, 0.4, 48, 24).unwrap();
+        mesh.append(
+            &crate::primitives::cuboid(Vec3::new(0.3, 0.3, 2.0))
+                .unwrap()
+                .transformed(&glam::Mat4::from_translation(Vec3::new(2.0, 0.0, 0.0))),
+        );
+        let bvh = TriangleBvh::new(&mesh).unwrap();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(1);
+        let mut hits = 0;
+        for _ in 0..3000 {
+            let o = DVec3::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+            );
+            // Directions of very different lengths: t is in units of the direction.
+            // Half the rays aim at a vertex; lengths differ: t is in units of the direction.
+            let target = if rng.random::<bool>() {
+                mesh.positions[rng.random_range(0..mesh.positions.len())].as_dvec3()
+            } else {
+                o + DVec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                )
+            };
+            let d = (target - o) * 10f64.powi(rng.random_range(-3..3));
+            let t_max = rng.random_range(0.0..4.0) / d.length();
+            let brute = (0..mesh.triangles.len())
+                .filter_map(|t| {
+                    intersect(mesh.corners(t), o, d, 0.0, t_max).map(|(tt, _, _)| (tt, t as u32))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let hit = bvh.closest_hit(o, d, 0.0, t_max);
+            // Same distance; the triangle may differ only on a tie (a ray through a vertex).
+            assert_eq!(hit.map(|h| h.t), brute.map(|b| b.0));
+            assert_eq!(bvh.any_hit(o, d, 0.0, t_max), brute.is_some());
+            if let Some(h) = hit {
+                hits += 1;
+                let [a, b, c] = mesh.corners(h.triangle as usize).map(|p| p.as_dvec3());
+                let [u, v] = h.barycentrics;
+                let p = (1.0 - u - v) * a + u * b + v * c;
+                // Two f64 evaluations of the same point; |p| ≤ 4, so 1e−12 is far above
+                // their rounding (≈ 1e−15) and far below any geometric error.
+                assert!((p - (o + h.t * d)).length() < 1e-12);
+                assert!((h.normal.length() - 1.0).abs() < 1e-12);
+                assert!(h.normal.dot((b - a).cross(c - a)) > 0.0);
+            }
+        }
+        assert!(hits > 500, "{hits} hits: the test must exercise hits");
+    }
+
+    #[test]
+    fn hits_right_in_front_of_the_origin_are_found() {
+        // A flat triangle 1e−6 in front of the origin: obvhs alone skips boxes this close.
+        let mesh = Mesh {
+            positions: vec![
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, -1.0, 0.0),
+                Vec3::Y,
+            ],
+            triangles: vec![[0, 1, 2]],
+        };
+        let bvh = TriangleBvh::new(&mesh).unwrap();
+        let o = DVec3::new(0.0, 0.0, 1e-6);
+        let hit = bvh.closest_hit(o, -DVec3::Z, 0.0, 1.0).unwrap();
+        // t = 1e−6 up to the f32 → f64 conversion of nothing (all exact here).
+        assert_eq!(hit.t, 1e-6);
+        assert!(bvh.any_hit(o, -DVec3::Z * 5.0, 0.0, 1.0));
+        assert!(!bvh.any_hit(o, DVec3::Z, 0.0, 1.0));
+        // A range behind the origin.
+        assert!(bvh.any_hit(o, DVec3::Z, -1.0, 0.0));
+        assert!(!bvh.any_hit(o, -DVec3::Z, 0.0, 0.5e-6));
+        assert!(bvh.any_hit_filtered(o, -DVec3::Z, 0.0, 1.0, |t| t == 0));
+        assert!(!bvh.any_hit_filtered(o, -DVec3::Z, 0.0, 1.0, |t| t != 0));
+        assert!(bvh.closest_hit(o, DVec3::ZERO, 0.0, 1.0).is_none());
+        assert!(bvh.closest_hit(DVec3::NAN, DVec3::Z, 0.0, 1.0).is_none());
     }
 }

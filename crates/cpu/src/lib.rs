@@ -56,6 +56,10 @@
 //! The h clamp of `scatter` (h ≥ `scatter::H_MIN`) applies to both renderers: a ray through a
 //! light stays finite.
 
+// `!(x > 0.0)` is this crate's idiom for "not a positive number, NaN included": the negated
+// comparison is deliberate wherever it appears.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod analytic;
 pub mod diff;
 pub mod flips;

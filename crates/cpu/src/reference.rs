@@ -85,7 +85,8 @@ pub fn render(
 ) -> ReferenceOutput {
     let spp = options.spp.max(2).div_ceil(2) * 2;
     let done = AtomicUsize::new(0);
-    let rows: Vec<(Vec<[f32; 3]>, Vec<[f32; 3]>)> = (0..height)
+    type Row = (Vec<[f32; 3]>, Vec<[f32; 3]>);
+    let rows: Vec<Row> = (0..height)
         .into_par_iter()
         .map(|y| {
             let mut row = Vec::with_capacity(width);

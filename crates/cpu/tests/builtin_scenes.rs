@@ -8,14 +8,18 @@ use crepuscular_cpu::World;
 /// pixels wide.
 const W: usize = 160;
 const H: usize = 120;
-/// Reference samples per light per media piece of each ray.
+/// Reference samples per light per media piece of each ray to start from; doubled until the
+/// reference's estimated relative RMSE is below [`NOISE`] (the count used is printed).
 const SPP: u32 = 512;
+/// Reference noise target: a third of the 1% tolerance, so that the comparison measures the
+/// analytic renderer and not the reference's noise.
+const NOISE: f64 = 3e-3;
 
 fn check(name: &str) {
     let scene = scene::builtin::load(name).unwrap();
     let frame = scene.frame(0.0);
     let world = World::new(&frame);
-    let reference = common::reference(&world, W, H, SPP);
+    let reference = common::reference_to_noise(&world, W, H, SPP, NOISE);
     let actual = common::analytic(&world, W, H);
     if std::env::var_os("CPU_TEST_DUMP").is_some() {
         println!(
@@ -28,7 +32,7 @@ fn check(name: &str) {
     // The reference's own noise estimate must be well below it for the comparison to mean
     // something.
     assert!(
-        reference.relative_noise < 3e-3,
+        reference.relative_noise <= NOISE,
         "{name}: reference noise {} too high for a 1% test",
         reference.relative_noise
     );

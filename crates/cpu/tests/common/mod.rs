@@ -21,6 +21,25 @@ pub fn reference(world: &World, w: usize, h: usize, spp: u32) -> ReferenceOutput
     cpu::reference::render(world, w, h, &ReferenceOptions { spp, seed: 7 }, &|_| {})
 }
 
+/// The reference at `spp`, doubled until its estimated relative RMSE is below `target` (at
+/// most 4096 spp).
+pub fn reference_to_noise(
+    world: &World,
+    w: usize,
+    h: usize,
+    spp: u32,
+    target: f64,
+) -> ReferenceOutput {
+    let mut spp = spp;
+    loop {
+        let out = reference(world, w, h, spp);
+        if out.relative_noise <= target || spp >= 4096 {
+            return out;
+        }
+        spp *= 2;
+    }
+}
+
 pub fn analytic(world: &World, w: usize, h: usize) -> Image {
     cpu::analytic::render(world, w, h, &AnalyticOptions::default()).0
 }
@@ -58,7 +77,7 @@ pub fn assert_close(
         "{name}: relative RMSE {:.3e} (reference noise {:.3e}, spp {}), max abs {:.3e}",
         m.relative_rmse, reference.relative_noise, reference.spp, m.max_abs
     );
-    if !(m.relative_rmse <= tolerance) {
+    if m.relative_rmse.is_nan() || m.relative_rmse > tolerance {
         let paths = write_failure(name, actual, &reference.image, tm);
         panic!(
             "{name}: relative RMSE {} > {tolerance} (reference noise {}, spp {}); {paths}",

@@ -97,7 +97,8 @@ macro_rules! log_gl {
                     let delta = base * tau.exp_m1();
                     let psi = seg.psi_a + delta;
                     let (c, s) = (0.5 * psi).sin_cos();
-                    let jac = base * tau.exp();
+                    // dψ/dτ = base·e^τ = base + δ.
+                    let jac = base + delta;
                     sum += wt as $t * jac * f(s, c, delta, $pi - psi);
                 }
                 half * sum
@@ -114,7 +115,7 @@ macro_rules! log_gl {
                     let phi = lo + rise;
                     let delta = (top_gap - rise).max(0.0);
                     let (s, c) = (0.5 * phi).sin_cos();
-                    let jac = base * tau.exp();
+                    let jac = base + rise;
                     sum += wt as $t * jac * f(s, c, delta, phi);
                 }
                 half * sum

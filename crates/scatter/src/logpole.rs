@@ -26,12 +26,24 @@
 //! | log-pole, no shift (ε = 0), 2×16 | 3.3e−10 | 2.3e−7 | 2.2e−7 | 1.6e−5 | 1.7e−4 | 1.0e−5 | 2.9e−4 |
 //! | shift also on the beyond side (ε = 0.3·2u) | 2.8e−2 | 2.8e−2 | 1.2e−7 | 2.6e−6 | 3.7e−6 | 4.4e−6 | 1.2e−8 |
 //! | **chosen: forward shift only, 2×16** | 3.3e−10 | 2.3e−7 | 1.6e−7 | 4.5e−6 | 5.8e−6 | 1.0e−5 | 1.1e−8 |
+//! | chosen, 2×14 (28 nodes) | 3.2e−7 | 5.4e−6 | 9.4e−7 | 2.6e−5 | 3.3e−5 | 5.3e−5 | 3.3e−7 |
 //! | chosen, 2×12 (24 nodes) | 3.4e−8 | 5.9e−5 | 1.9e−5 | 1.6e−4 | 2.0e−4 | 1.9e−4 | 9.7e−7 |
 //! | chosen, 2×10 | 3.9e−7 | 1.4e−4 | 2.1e−4 | 1.0e−3 | 1.2e−3 | 5.8e−4 | 3.5e−5 |
 //! | chosen, 2×8 | 4.5e−6 | 3.6e−3 | 1.8e−3 | 5.9e−3 | 6.7e−3 | 1.4e−3 | 3.6e−4 |
 //! | chosen, 4×8 (log-midpoint splits) | 1.3e−8 | 7.1e−5 | 4.2e−5 | 2.7e−4 | 3.4e−4 | 2.5e−4 | 1.1e−6 |
 //!
-//! Cost per node: the φ-form kernel plus one exponential for the node map.
+//! Cost, measured with `cargo bench -p crepuscular-scatter` on the shared 2-core CI machine
+//! (noisy): 3.1× `gl16` in f64 and 3.5× `gl16-f32` in f32 for isotropic, 2.6× / 3.5× for
+//! HG 0.9 — more than the "about twice" aimed at, because each node needs an expm1 and a
+//! sin_cos where the plain φ-form needs two sines. In GPU terms (SFU issue slots per node: 5
+//! against 4, or 5 for HG) the ratio is 2.0–2.5×. The 2×14 variant in the table halves the
+//! margin to the 1e−4 goal for 7/8 of the cost.
+//!
+//! Cost per node: one expm1 (node map), one sin_cos (w, w̄ and t = cot(φ/2) = cos/sin), one
+//! division and the exponential of −u(t − t_a). Unlike the plain φ-form, t − t_a is a
+//! difference here; the truncation bounds u·t ≤ u·t_a + 30, so its absolute rounding error,
+//! ε·u·t, stays far below the method's error for any segment that is not already
+//! extinguished (measured f32 vs f64: ≤ 1e−5 on the grid).
 //!
 //! Precision: each side's node map is anchored at its panel's lower end y₀ (y = ψ before T,
 //! y = φ beyond): y = y₀ + (y₀ + ε)·expm1(τ), τ ∈ [0, W], W = ln1p(extent/(y₀ + ε)), with the
@@ -140,17 +152,15 @@ log_gl!(log_gl16x2_with_f32, f32, SegmentF32, std::f32::consts::PI);
 
 /// J of the segment by the `log-gl16x2` scheme (module docs), f64.
 pub fn j_log_gl16x2(seg: &Segment, phase: &Phase) -> f64 {
-    let k = seg.u / seg.sin_half_phi_a;
-    log_gl16x2_with(seg, phase, true, |s, c, delta, _| {
-        phase.eval_w(s * s, c * c) * (-k * (0.5 * delta).sin() / s).exp()
+    log_gl16x2_with(seg, phase, true, |s, c, _, _| {
+        phase.eval_w(s * s, c * c) * (-seg.u * (c / s - seg.t_a)).exp()
     })
 }
 
 /// J of the segment by the `log-gl16x2` scheme, entirely in f32.
 pub fn j_log_gl16x2_f32(seg: &SegmentF32, phase: &Phase) -> f32 {
-    let k = seg.u / seg.sin_half_phi_a;
-    log_gl16x2_with_f32(seg, phase, true, |s, c, delta, _| {
-        phase.eval_w_f32(s * s, c * c) * (-k * (0.5 * delta).sin() / s).exp()
+    log_gl16x2_with_f32(seg, phase, true, |s, c, _, _| {
+        phase.eval_w_f32(s * s, c * c) * (-seg.u * (c / s - seg.t_a)).exp()
     })
 }
 

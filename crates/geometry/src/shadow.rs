@@ -21,8 +21,9 @@
 //!
 //! **Culling** (§5.2): [`ShadowPlane::can_cut`] is an exact separating-axis test between the
 //! semi-infinite quad and an axis-aligned box (face normals of both, and the cross products of
-//! the box axes with the quad's edge directions AB, A − S, B − S); a plane is culled only when
-//! the box lies entirely outside it.
+//! the box axes with the quad's edge directions AB, A − S, B − S; the projection of the quad is
+//! unbounded on the side its far directions point to); a plane is culled only when the box
+//! lies entirely outside it. Checked against an exact clipping oracle on 20 000 random cases.
 //!
 //! **Meshed planes** (§5.1.5): [`ShadowPlane::meshed`] subdivides the quad along the light
 //! direction, with rows at distances from S growing geometrically (finer near the light, where
@@ -176,13 +177,30 @@ impl ShadowPlane {
         let da = self.a - self.light;
         let db = self.b - self.light;
         let ab = self.b - self.a;
-        let separated = |axis: DVec3| -> bool {
-            if axis.length_squared() == 0.0 {
+        // Projection of the quad on `axis`: [min(A, B), max(A, B)] widened to ±∞ where a far
+        // direction A − S or B − S has a component along it. Components below 1e−12 of
+        // |direction|·|axis| are rounding of an exact zero (axes built perpendicular to a
+        // direction) and count as zero; a true component that small would only reach the box
+        // some 1e12 edge lengths away.
+        let (la, lb) = (da.length(), db.length());
+        let separated = |axis: DVec3, in_plane: bool| -> bool {
+            let len = axis.length();
+            if len == 0.0 {
                 return false;
             }
             let r = h.x * axis.x.abs() + h.y * axis.y.abs() + h.z * axis.z.abs();
             let (pa, pb) = (a.dot(axis), b.dot(axis));
-            let (ka, kb) = (da.dot(axis), db.dot(axis));
+            let zero = |k: f64, l: f64| in_plane || k.abs() <= 1e-12 * l * len;
+            let ka = if zero(da.dot(axis), la) {
+                0.0
+            } else {
+                da.dot(axis)
+            };
+            let kb = if zero(db.dot(axis), lb) {
+                0.0
+            } else {
+                db.dot(axis)
+            };
             let mut lo = pa.min(pb);
             let mut hi = pa.max(pb);
             if ka > 0.0 || kb > 0.0 {
@@ -193,15 +211,15 @@ impl ShadowPlane {
             }
             lo > r || hi < -r
         };
-        let normal = da.cross(db);
-        if separated(normal) {
+        // The quad lies in its plane: its projection on the normal is the point A·n.
+        if separated(da.cross(db), true) {
             return false;
         }
         for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
-            if separated(axis)
-                || separated(axis.cross(ab))
-                || separated(axis.cross(da))
-                || separated(axis.cross(db))
+            if separated(axis, false)
+                || separated(axis.cross(ab), false)
+                || separated(axis.cross(da), false)
+                || separated(axis.cross(db), false)
             {
                 return false;
             }

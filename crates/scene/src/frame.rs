@@ -252,10 +252,10 @@ impl Scene {
                 let mut h = Fnv::new();
                 h.vec(position);
                 let spot = l.spot.as_ref().map(|s| {
-                    let direction = s.direction.sample(t).normalize_or(DVec3::NEG_Y);
+                    let direction = s.direction().sample(t).normalize_or(DVec3::NEG_Y);
                     h.vec(direction);
-                    let half_angle = s.cone_angle_deg.to_radians();
-                    let soft_edge = s.soft_edge_deg.to_radians();
+                    let half_angle = s.cone_angle_deg().to_radians();
+                    let soft_edge = s.soft_edge_deg().to_radians();
                     let world_from_cone = DMat4::from_rotation_translation(
                         DQuat::from_rotation_arc(DVec3::Z, direction),
                         position,
@@ -266,8 +266,8 @@ impl Scene {
                         soft_edge,
                         cos_half_angle: half_angle.cos(),
                         cos_inner: (half_angle - soft_edge).cos(),
-                        caster: Arc::new(s.cone_mesh.transformed(&world_from_cone.as_mat4())),
-                        cone_mesh: Arc::clone(&s.cone_mesh),
+                        caster: Arc::new(s.cone_mesh().transformed(&world_from_cone.as_mat4())),
+                        cone_mesh: Arc::clone(s.cone_mesh_arc()),
                         world_from_cone,
                     }
                 });
@@ -286,10 +286,7 @@ impl Scene {
             .iter()
             .map(|o| {
                 let world_from_object = o.world_from_object(t);
-                let mesh = match &o.static_world {
-                    Some(m) => Arc::clone(m),
-                    None => Arc::new(o.mesh.transformed(&world_from_object.as_mat4())),
-                };
+                let mesh = o.world_mesh(&world_from_object);
                 let mut h = Fnv::new();
                 for v in world_from_object.to_cols_array() {
                     h.f64(v);

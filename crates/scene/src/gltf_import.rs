@@ -199,18 +199,16 @@ pub(crate) fn scene_from_gltf(path: &Path) -> Result<Scene, SceneError> {
                     if forward == DVec3::ZERO {
                         return Err(bad("the node's transform has no −Z direction".into()));
                     }
-                    let cone_length = 0.2;
-                    let cone_segments = 32;
-                    let cone_mesh = Spot::build_cone(outer, cone_length, cone_segments)
-                        .map_err(|e| bad(e.to_string()))?;
-                    Some(Spot {
-                        direction: Track::constant(forward),
-                        cone_angle_deg: outer,
-                        soft_edge_deg: outer - inner,
-                        cone_length,
-                        cone_segments,
-                        cone_mesh: std::sync::Arc::new(cone_mesh),
-                    })
+                    Some(
+                        Spot::new(
+                            Track::constant(forward),
+                            outer,
+                            outer - inner,
+                            Spot::DEFAULT_CONE_LENGTH,
+                            Spot::DEFAULT_CONE_SEGMENTS,
+                        )
+                        .map_err(|e| bad(e.to_string()))?,
+                    )
                 }
             };
             lights.push(Light {

@@ -40,7 +40,9 @@ pub use animation::{Interpolation, Key, Track, Wrap};
 pub use camera::{Camera, Ray};
 pub use error::{Location, SceneError};
 pub use frame::{Caster, CasterId, Frame, FrameLight, FrameMedium, FrameObject, FrameSpot};
-pub use model::{BoundedMedium, CameraAnimation, Light, Material, Object, ObjectId, Scene, Spot};
+pub use model::{
+    BoundedMedium, CameraAnimation, Light, Material, Object, ObjectId, Scene, Spot, SpotError,
+};
 pub use tonemap::{ToneMap, ToneMapping};
 
 impl Scene {

@@ -237,7 +237,7 @@ impl Cx<'_, '_> {
             see(l.position.end());
             see(l.intensity.end());
             if let Some(s) = &l.spot {
-                see(s.direction.end());
+                see(s.direction().end());
             }
         }
         for o in &objects {
@@ -562,23 +562,24 @@ impl Cx<'_, '_> {
                 };
                 let cone_length = match l.cone_length {
                     Some(c) => self.positive(&f.key("cone_length"), c)?,
-                    None => 0.2,
+                    None => Spot::DEFAULT_CONE_LENGTH,
                 };
-                let cone_segments = self.count(&f.key("cone_segments"), l.cone_segments, 32, 3)?;
-                let cone_mesh = Spot::build_cone(cone_angle, cone_length, cone_segments)
-                    .or_else(|e| self.err(&ap, e.to_string()))?;
+                let cone_segments = self.count(
+                    &f.key("cone_segments"),
+                    l.cone_segments,
+                    Spot::DEFAULT_CONE_SEGMENTS,
+                    3,
+                )?;
                 let direction = match direction_track {
                     Some((p, tf)) => self.track(&p, tf, |p, v| self.direction(p, v))?,
                     None => Track::constant(direction),
                 };
-                Some(Spot {
-                    direction,
-                    cone_angle_deg: cone_angle,
-                    soft_edge_deg: soft_edge,
-                    cone_length,
-                    cone_segments,
-                    cone_mesh: Arc::new(cone_mesh),
-                })
+                // Every parameter was checked above with its location; what remains is the
+                // geometry crate's view of the cone.
+                Some(
+                    Spot::new(direction, cone_angle, soft_edge, cone_length, cone_segments)
+                        .or_else(|e| self.err(&ap, e.to_string()))?,
+                )
             }
         };
         Ok(Light {

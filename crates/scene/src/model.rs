@@ -93,32 +93,130 @@ pub struct Light {
     pub spot: Option<Spot>,
 }
 
-/// The cone of a spot light.
+/// Why spot-light parameters are not acceptable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpotError {
+    /// `cone_angle` is not in (0°, 85°].
+    #[error("cone half-angle {0}° is not within (0°, 85°]")]
+    ConeAngle(f64),
+    /// `soft_edge` is not in [0°, cone_angle].
+    #[error("soft edge {soft_edge}° is not within [0°, cone_angle = {cone_angle}°]")]
+    SoftEdge {
+        /// The rejected width, degrees.
+        soft_edge: f64,
+        /// The cone half-angle, degrees.
+        cone_angle: f64,
+    },
+    /// `cone_length` is not finite and > 0.
+    #[error("cone length {0} m is not finite and > 0")]
+    ConeLength(f64),
+    /// `cone_segments` is below 3 or above 65536.
+    #[error("cone segments {0} is not within [3, 65536]")]
+    ConeSegments(u32),
+    /// A direction key is zero or not finite.
+    #[error("direction key {index} is zero or not finite")]
+    Direction {
+        /// Index of the key.
+        index: usize,
+    },
+}
+
+/// The cone of a spot light, validated by [`Spot::new`]; read with the accessors.
 #[derive(Debug, Clone)]
 pub struct Spot {
-    /// Cone axis over time, unit vector (keys are normalized when loaded).
-    pub direction: Track<DVec3>,
-    /// Half-angle of the cone, degrees, in (0, 85]: directions farther than this from the axis
-    /// are dark.
-    pub cone_angle_deg: f64,
-    /// Width of the soft edge inside the cone, degrees, in [0, cone_angle]: the intensity ramps
-    /// (smoothstep) from 1 at `cone_angle − soft_edge` to 0 at `cone_angle`. 0 (default) is a
-    /// hard edge.
-    pub soft_edge_deg: f64,
-    /// Length of the open-cone caster, metres (default 0.2).
-    pub cone_length: f64,
-    /// Number of sides of the open-cone caster (default 32, the paper's Fig. 7).
-    pub cone_segments: u32,
-    /// The caster in light space (light at the origin, axis +Z), built once.
-    pub(crate) cone_mesh: Arc<Mesh>,
+    direction: Track<DVec3>,
+    cone_angle_deg: f64,
+    soft_edge_deg: f64,
+    cone_length: f64,
+    cone_segments: u32,
+    cone_mesh: Arc<Mesh>,
 }
 
 impl Spot {
     /// Fraction of the cone length by which the caster's apex sits behind the light: the light
     /// must be strictly inside the open cone for its rim to be the silhouette.
     pub const APEX_BEHIND: f64 = 0.05;
+    /// Default length of the open-cone caster, metres.
+    pub const DEFAULT_CONE_LENGTH: f64 = 0.2;
+    /// Default number of sides of the open-cone caster (the paper's Fig. 7).
+    pub const DEFAULT_CONE_SEGMENTS: u32 = 32;
 
-    /// The open-cone caster in light space: the light at the origin looking along +Z.
+    /// A spot cone: axis `direction` over time (keys normalized), half-angle `cone_angle_deg`
+    /// in (0, 85], soft edge `soft_edge_deg` in [0, cone_angle], and its open-cone caster of
+    /// `cone_length` metres (> 0) and `cone_segments` sides (3 to 65536).
+    pub fn new(
+        direction: Track<DVec3>,
+        cone_angle_deg: f64,
+        soft_edge_deg: f64,
+        cone_length: f64,
+        cone_segments: u32,
+    ) -> Result<Spot, SpotError> {
+        if !(cone_angle_deg > 0.0 && cone_angle_deg <= 85.0) {
+            return Err(SpotError::ConeAngle(cone_angle_deg));
+        }
+        if !(soft_edge_deg >= 0.0 && soft_edge_deg <= cone_angle_deg) {
+            return Err(SpotError::SoftEdge {
+                soft_edge: soft_edge_deg,
+                cone_angle: cone_angle_deg,
+            });
+        }
+        if !(cone_length.is_finite() && cone_length > 0.0) {
+            return Err(SpotError::ConeLength(cone_length));
+        }
+        if !(3..=1 << 16).contains(&cone_segments) {
+            return Err(SpotError::ConeSegments(cone_segments));
+        }
+        let mut keys = direction.keys().to_vec();
+        for (index, k) in keys.iter_mut().enumerate() {
+            let d = k.value;
+            if !d.is_finite() || d.length_squared() == 0.0 {
+                return Err(SpotError::Direction { index });
+            }
+            k.value = d.normalize();
+        }
+        let direction = Track::new(keys, direction.wrap(), direction.interpolation())
+            .map_err(|_| SpotError::Direction { index: 0 })?;
+        let cone_mesh = Self::build_cone(cone_angle_deg, cone_length, cone_segments)
+            .map_err(|_| SpotError::ConeAngle(cone_angle_deg))?;
+        Ok(Spot {
+            direction,
+            cone_angle_deg,
+            soft_edge_deg,
+            cone_length,
+            cone_segments,
+            cone_mesh: Arc::new(cone_mesh),
+        })
+    }
+
+    /// Cone axis over time, unit vectors.
+    pub fn direction(&self) -> &Track<DVec3> {
+        &self.direction
+    }
+
+    /// Half-angle of the cone, degrees, in (0, 85]: directions farther than this from the axis
+    /// are dark.
+    pub fn cone_angle_deg(&self) -> f64 {
+        self.cone_angle_deg
+    }
+
+    /// Width of the soft edge inside the cone, degrees, in [0, cone_angle]: the intensity ramps
+    /// (smoothstep) from 1 at `cone_angle − soft_edge` to 0 at `cone_angle`. 0 (the default) is
+    /// a hard edge.
+    pub fn soft_edge_deg(&self) -> f64 {
+        self.soft_edge_deg
+    }
+
+    /// Length of the open-cone caster, metres (default 0.2).
+    pub fn cone_length(&self) -> f64 {
+        self.cone_length
+    }
+
+    /// Number of sides of the open-cone caster (default 32, the paper's Fig. 7).
+    pub fn cone_segments(&self) -> u32 {
+        self.cone_segments
+    }
+
+    /// The open-cone caster in cone space: the light at the origin looking along +Z.
     ///
     /// The cone's apex is `APEX_BEHIND · cone_length` behind the light, its rim at
     /// `cone_length` in front, its front faces inward, so the light faces every triangle and the
@@ -127,6 +225,10 @@ impl Spot {
     /// at exactly `cone_angle` from the axis): the hard cone test is inside the caster's
     /// opening, and the two differ only in the thin slivers between circle and polygon.
     pub fn cone_mesh(&self) -> &Mesh {
+        &self.cone_mesh
+    }
+
+    pub(crate) fn cone_mesh_arc(&self) -> &Arc<Mesh> {
         &self.cone_mesh
     }
 
@@ -216,8 +318,17 @@ pub struct Object {
     pub rotation_deg: Track<DVec3>,
     /// Scale per axis (static), default [1, 1, 1].
     pub scale: DVec3,
-    /// The world-space mesh of a static object, computed once.
-    pub(crate) static_world: Option<Arc<Mesh>>,
+    /// The world-space mesh of a static object, computed once, with what it was computed
+    /// from (used only while those still match the fields above).
+    pub(crate) static_world: Option<StaticWorld>,
+}
+
+/// A cached world-space mesh and the inputs it was computed from.
+#[derive(Debug, Clone)]
+pub(crate) struct StaticWorld {
+    pub source: Arc<Mesh>,
+    pub world_from_object: DMat4,
+    pub world: Arc<Mesh>,
 }
 
 impl Object {
@@ -235,15 +346,47 @@ impl Object {
         )
     }
 
+    /// A static, visible, shadow-casting object with the default material, placed at the
+    /// origin; set the public fields to change it. `id` is set by [`Scene::add_object`].
+    pub fn new(name: impl Into<String>, mesh: Mesh) -> Object {
+        Object {
+            id: ObjectId(0),
+            name: name.into(),
+            mesh: Arc::new(mesh),
+            material: Material::default(),
+            casts_shadow: true,
+            visible: true,
+            translation: Track::constant(DVec3::ZERO),
+            rotation_deg: Track::constant(DVec3::ZERO),
+            scale: DVec3::ONE,
+            static_world: None,
+        }
+        .finish()
+    }
+
+    /// The world-space mesh at time `t`: the cached one for a static object whose mesh and
+    /// transform are those it was computed from, else transformed now.
+    pub(crate) fn world_mesh(&self, world_from_object: &DMat4) -> Arc<Mesh> {
+        if let Some(c) = &self.static_world
+            && Arc::ptr_eq(&c.source, &self.mesh)
+            && c.world_from_object == *world_from_object
+        {
+            return Arc::clone(&c.world);
+        }
+        Arc::new(self.mesh.transformed(&world_from_object.as_mat4()))
+    }
+
+    /// Caches the world mesh of a static object.
     pub(crate) fn finish(mut self) -> Object {
-        self.static_world = if self.is_animated() {
-            None
-        } else {
-            Some(Arc::new(
-                self.mesh
-                    .transformed(&self.world_from_object(0.0).as_mat4()),
-            ))
-        };
+        self.static_world = None;
+        if !self.is_animated() {
+            let world_from_object = self.world_from_object(0.0);
+            self.static_world = Some(StaticWorld {
+                source: Arc::clone(&self.mesh),
+                world_from_object,
+                world: Arc::new(self.mesh.transformed(&world_from_object.as_mat4())),
+            });
+        }
         self
     }
 }
@@ -262,6 +405,49 @@ pub(crate) fn rotation_matrix(rotation_deg: DVec3) -> DMat3 {
 }
 
 impl Scene {
+    /// An empty scene (no medium, light or object) seen by `camera`, tone-mapped with the
+    /// defaults; fill it with [`Scene::add_object`], [`Scene::add_light`] and the public fields.
+    pub fn new(name: impl Into<String>, camera: Camera) -> Scene {
+        Scene {
+            name: name.into(),
+            description: String::new(),
+            source: None,
+            duration: 0.0,
+            camera,
+            camera_animation: CameraAnimation::default(),
+            tone_mapping: ToneMapping::default(),
+            medium: None,
+            media: Vec::new(),
+            lights: Vec::new(),
+            objects: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Adds an object, giving it the next [`ObjectId`] (its index), and returns that id.
+    /// Extends `duration` to the end of its tracks.
+    pub fn add_object(&mut self, mut object: Object) -> ObjectId {
+        let id = ObjectId(self.objects.len() as u32);
+        object.id = id;
+        self.duration = self
+            .duration
+            .max(object.translation.end())
+            .max(object.rotation_deg.end());
+        self.objects.push(object.finish());
+        id
+    }
+
+    /// Adds a light and returns its index. Extends `duration` to the end of its tracks.
+    pub fn add_light(&mut self, light: Light) -> usize {
+        let mut end = light.position.end().max(light.intensity.end());
+        if let Some(s) = &light.spot {
+            end = end.max(s.direction().end());
+        }
+        self.duration = self.duration.max(end);
+        self.lights.push(light);
+        self.lights.len() - 1
+    }
+
     /// Total number of triangles of the drawn (visible) objects.
     pub fn triangle_count(&self) -> usize {
         self.objects

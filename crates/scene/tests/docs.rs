@@ -93,9 +93,9 @@ torus = { major_radius = 1, minor_radius = 0.25 }
     assert_eq!(l.name, "lights[0]");
     assert_eq!(l.position.wrap(), Wrap::Clamp);
     let spot = l.spot.as_ref().unwrap();
-    assert_eq!(spot.soft_edge_deg, 0.0);
-    assert_eq!(spot.cone_length, 0.2);
-    assert_eq!(spot.cone_segments, 32);
+    assert_eq!(spot.soft_edge_deg(), 0.0);
+    assert_eq!(spot.cone_length(), 0.2);
+    assert_eq!(spot.cone_segments(), 32);
     let o = &s.objects[0];
     assert!(o.casts_shadow && o.visible);
     assert_eq!(o.scale, DVec3::ONE);

@@ -269,3 +269,75 @@ fn material_reflect_is_the_normalized_blinn_phong() {
     let l = DVec3::new(60f64.to_radians().sin(), 60f64.to_radians().cos(), 0.0);
     assert!((d.reflect(n, l, n).x - 0.5 * 0.5 / std::f64::consts::PI).abs() < 1e-12);
 }
+
+#[test]
+fn scenes_built_in_code_and_edited_fields_stay_consistent() {
+    let camera = scene::Camera::new(
+        DVec3::new(0.0, 1.0, 5.0),
+        DVec3::ZERO,
+        DVec3::Y,
+        45.0,
+        [64, 48],
+        0.1,
+        100.0,
+    )
+    .unwrap();
+    let mut s = Scene::new("code", camera);
+    let cube = geometry::primitives::cuboid(glam::Vec3::splat(0.5)).unwrap();
+    let id = s.add_object(scene::Object::new("cube", cube));
+    assert_eq!(id, scene::ObjectId(0));
+    let spot = scene::Spot::new(
+        scene::Track::constant(DVec3::new(0.0, -2.0, 0.0)),
+        30.0,
+        0.0,
+        0.2,
+        16,
+    )
+    .unwrap();
+    s.add_light(scene::Light {
+        name: "spot".into(),
+        position: scene::Track::constant(DVec3::new(0.0, 3.0, 0.0)),
+        intensity: scene::Track::constant(DVec3::ONE),
+        spot: Some(spot),
+    });
+    let f = s.frame(0.0);
+    assert_eq!(f.objects[0].mesh.bounds().max.y, 0.5);
+    // The spot's direction key was normalized.
+    assert_eq!(f.lights[0].spot.as_ref().unwrap().direction, DVec3::NEG_Y);
+    // Editing a public field after construction: the frame follows it (no stale cache).
+    s.objects[0].translation = scene::Track::constant(DVec3::new(0.0, 2.0, 0.0));
+    let g = s.frame(0.0);
+    assert_eq!(g.objects[0].mesh.bounds().max.y, 2.5);
+    assert!(g.objects[0].moved_since(&f.objects[0]));
+}
+
+#[test]
+fn spot_parameters_are_checked() {
+    use scene::{Spot, SpotError, Track};
+    let d = Track::constant(DVec3::NEG_Y);
+    assert_eq!(
+        Spot::new(d.clone(), 0.0, 0.0, 0.2, 32).unwrap_err(),
+        SpotError::ConeAngle(0.0)
+    );
+    assert!(matches!(
+        Spot::new(d.clone(), f64::NAN, 0.0, 0.2, 32),
+        Err(SpotError::ConeAngle(_))
+    ));
+    assert!(matches!(
+        Spot::new(d.clone(), 30.0, 31.0, 0.2, 32),
+        Err(SpotError::SoftEdge { .. })
+    ));
+    assert!(matches!(
+        Spot::new(d.clone(), 30.0, 0.0, -1.0, 32),
+        Err(SpotError::ConeLength(_))
+    ));
+    assert!(matches!(
+        Spot::new(d, 30.0, 0.0, 0.2, 2),
+        Err(SpotError::ConeSegments(2))
+    ));
+    let zero = Track::constant(DVec3::ZERO);
+    assert!(matches!(
+        Spot::new(zero, 30.0, 0.0, 0.2, 32),
+        Err(SpotError::Direction { index: 0 })
+    ));
+}

@@ -1,0 +1,284 @@
+//! OBJ and glTF loading: a valid glTF node hierarchy, and malformed files that must give a
+//! clear error naming the file and the problem, never a panic.
+
+use std::path::{Path, PathBuf};
+
+use geometry::{MeshDataError, MeshError, load_gltf, load_obj};
+use glam::{Mat4, Vec3};
+
+/// A file in a per-process temporary folder.
+fn temp_file(name: &str, bytes: &[u8]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("crepuscular-geometry-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+/// Asserts the error's message names the file and contains `what`.
+fn assert_names(err: &MeshError, path: &Path, what: &str) {
+    let msg = err.to_string();
+    let file = path.file_name().unwrap().to_str().unwrap();
+    assert!(msg.contains(file), "{msg:?} should name {file}");
+    assert!(msg.contains(what), "{msg:?} should mention {what:?}");
+}
+
+#[test]
+fn malformed_obj_files_give_clear_errors() {
+    let cases: &[(&str, &str, &str)] = &[
+        // (file name, contents, expected words in the message)
+        (
+            "truncated.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1",
+            ":3: OBJ position parse error",
+        ),
+        (
+            "out-of-range.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
+            ":4: OBJ face vertex index out of bounds",
+        ),
+        (
+            "zero-index.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+            "OBJ indices start at 1",
+        ),
+        (
+            "nan.obj",
+            "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            "vertex 0 has a non-finite position",
+        ),
+        ("empty.obj", "# nothing here\n", "no triangles"),
+        (
+            "only-vertices.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\n",
+            "no triangles",
+        ),
+        (
+            "two-index-face.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n",
+            "face 0 has 2 vertex index(es)",
+        ),
+        (
+            "bad-token.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 x 3\n",
+            ":4: OBJ face parse error",
+        ),
+    ];
+    for &(name, text, what) in cases {
+        let path = temp_file(name, text.as_bytes());
+        let err = load_obj(&path).expect_err(name);
+        assert_names(&err, &path, what);
+    }
+    let missing = std::env::temp_dir().join("crepuscular-no-such-file.obj");
+    let err = load_obj(&missing).unwrap_err();
+    assert!(matches!(err, MeshError::Io { .. }));
+    assert_names(&err, &missing, "cannot read");
+
+    // Polygons are fanned, and the file's vertices are kept as they are (no welding).
+    let path = temp_file(
+        "quad.obj",
+        b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 0\nf 1 2 3 4\nf 5 2 1\n",
+    );
+    let mesh = load_obj(&path).unwrap();
+    assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3], [4, 1, 0]]);
+    assert_eq!(mesh.positions.len(), 5);
+}
+
+/// A binary glTF from a JSON chunk and a BIN chunk.
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut j = json.as_bytes().to_vec();
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while b.len() % 4 != 0 {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes()); // "JSON"
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x004E_4942u32.to_le_bytes()); // "BIN\0"
+    out.extend_from_slice(&b);
+    out
+}
+
+/// Positions then u32 indices, and the JSON describing them; `mode` 4 = TRIANGLES.
+fn triangle_file(positions: &[[f32; 3]], indices: &[u32], mode: u32, nodes: &str) -> Vec<u8> {
+    let mut bin = Vec::new();
+    for p in positions {
+        for c in p {
+            bin.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    let pos_len = bin.len();
+    for i in indices {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    let json = format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "scene": 0,
+  "scenes": [{{"nodes": [0, 2]}}],
+  {nodes},
+  "meshes": [{{"name": "tri", "primitives": [
+      {{"attributes": {{"POSITION": 0}}, "indices": 1, "mode": {mode}, "material": 0}},
+      {{"attributes": {{"POSITION": 0}}, "indices": 1, "mode": {mode}}}
+  ]}}],
+  "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.5, 0.25, 1.0, 1.0]}}}}],
+  "buffers": [{{"byteLength": {total}}}],
+  "bufferViews": [
+      {{"buffer": 0, "byteOffset": 0, "byteLength": {pos_len}}},
+      {{"buffer": 0, "byteOffset": {pos_len}, "byteLength": {idx_len}}}
+  ],
+  "accessors": [
+      {{"bufferView": 0, "componentType": 5126, "count": {np}, "type": "VEC3",
+        "min": [0, 0, 0], "max": [1, 1, 1]}},
+      {{"bufferView": 1, "componentType": 5125, "count": {ni}, "type": "SCALAR"}}
+  ]
+}}"#,
+        total = bin.len(),
+        idx_len = bin.len() - pos_len,
+        np = positions.len(),
+        ni = indices.len(),
+    );
+    glb(&json, &bin)
+}
+
+const HIERARCHY: &str = r#""nodes": [
+      {"name": "parent", "translation": [1, 0, 0], "children": [1]},
+      {"name": "child", "scale": [2, 2, 2], "mesh": 0},
+      {"name": "plain", "mesh": 0}
+  ]"#;
+
+const TRIANGLE: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+
+#[test]
+fn gltf_meshes_come_with_their_node_transforms_and_colours() {
+    let path = temp_file(
+        "hierarchy.glb",
+        &triangle_file(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY),
+    );
+    let meshes = load_gltf(&path).unwrap();
+    // Two nodes instance the mesh, which has two primitives.
+    assert_eq!(meshes.len(), 4);
+    let child: Vec<_> = meshes.iter().filter(|m| m.node == 1).collect();
+    assert_eq!(child.len(), 2);
+    let expected = Mat4::from_translation(Vec3::X) * Mat4::from_scale(Vec3::splat(2.0));
+    for m in &child {
+        assert!(m.world_from_mesh.abs_diff_eq(expected, 1e-6)); // exact in f32 here
+        assert_eq!(m.node_name.as_deref(), Some("child"));
+        assert_eq!(m.mesh_name.as_deref(), Some("tri"));
+        assert_eq!(m.mesh.triangles, vec![[0, 1, 2]]);
+        assert_eq!(m.world_mesh().positions[2], Vec3::new(1.0, 2.0, 0.0));
+    }
+    assert_eq!(child[0].base_color, Some([0.5, 0.25, 1.0, 1.0]));
+    assert_eq!(child[1].base_color, None);
+    let plain = meshes.iter().find(|m| m.node == 2).unwrap();
+    assert_eq!(plain.world_from_mesh, Mat4::IDENTITY);
+
+    // Strips and fans become triangles with one winding.
+    let quad = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+    ];
+    let strip = temp_file(
+        "strip.glb",
+        &triangle_file(&quad, &[0, 1, 2, 3], 5, HIERARCHY),
+    );
+    let m = &load_gltf(&strip).unwrap()[0].mesh;
+    assert_eq!(m.triangles, vec![[0, 1, 2], [2, 1, 3]]);
+    for t in 0..2 {
+        assert!(m.triangle_normal_f64(t).z > 0.0);
+    }
+}
+
+#[test]
+fn malformed_gltf_files_give_clear_errors() {
+    let good = triangle_file(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY);
+
+    let path = temp_file("truncated.glb", &good[..good.len() / 2]);
+    let err = load_gltf(&path).unwrap_err();
+    assert!(matches!(err, MeshError::GlbLength { .. }), "{err}");
+    assert_names(&err, &path, "truncated");
+
+    let path = temp_file("tiny.glb", b"glTF\x02\0\0\0\x04\0\0\0");
+    assert_names(
+        &load_gltf(&path).unwrap_err(),
+        &path,
+        "GLB header says 4 bytes",
+    );
+
+    let text = r#"{"asset": {"version": "2.0"}, "nodes": [{"mesh": 0}], "meshes": [{"primi"#;
+    let path = temp_file("truncated.gltf", text.as_bytes());
+    let err = load_gltf(&path).unwrap_err();
+    assert!(matches!(err, MeshError::Gltf { .. }), "{err}");
+    assert_names(&err, &path, "glTF");
+
+    let path = temp_file(
+        "out-of-range.glb",
+        &triangle_file(&TRIANGLE, &[0, 1, 5], 4, HIERARCHY),
+    );
+    let err = load_gltf(&path).unwrap_err();
+    assert!(matches!(
+        err,
+        MeshError::Data {
+            source: MeshDataError::IndexOutOfRange { index: 5, .. },
+            ..
+        }
+    ));
+    assert_names(
+        &err,
+        &path,
+        "mesh 0 primitive 0: triangle 0 refers to vertex 5",
+    );
+
+    let nan = [[f32::NAN, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let path = temp_file("nan.glb", &triangle_file(&nan, &[0, 1, 2], 4, HIERARCHY));
+    assert_names(
+        &load_gltf(&path).unwrap_err(),
+        &path,
+        "vertex 0 has a non-finite position",
+    );
+
+    let path = temp_file(
+        "two-index.glb",
+        &triangle_file(&TRIANGLE, &[0, 1, 2, 0, 1], 4, HIERARCHY),
+    );
+    assert_names(&load_gltf(&path).unwrap_err(), &path, "not a multiple of 3");
+
+    let path = temp_file(
+        "lines.glb",
+        &triangle_file(&TRIANGLE, &[0, 1, 1, 2], 1, HIERARCHY),
+    );
+    assert_names(&load_gltf(&path).unwrap_err(), &path, "holds no triangles");
+
+    let no_nodes = r#""nodes": []"#;
+    let path = temp_file(
+        "no-nodes.glb",
+        &triangle_file(&TRIANGLE, &[0, 1, 2], 4, no_nodes),
+    );
+    // The scene refers to nodes that do not exist: the validator says so; either way an error.
+    assert_names(&load_gltf(&path).unwrap_err(), &path, "");
+
+    let empty = r#""nodes": [{"name": "parent"}, {"name": "a"}, {"name": "b"}]"#;
+    let path = temp_file("empty.glb", &triangle_file(&TRIANGLE, &[0, 1, 2], 4, empty));
+    assert_names(
+        &load_gltf(&path).unwrap_err(),
+        &path,
+        "no node instances a mesh",
+    );
+
+    let missing = std::env::temp_dir().join("crepuscular-no-such-file.glb");
+    assert!(matches!(
+        load_gltf(&missing).unwrap_err(),
+        MeshError::Io { .. }
+    ));
+}

@@ -5,7 +5,11 @@
 //!
 //! Output: a table (max / p99 / median relative error, ns/eval), or with `--json` a JSON array
 //! of `{"method","phase","max","p99","median","ns"}`. The reference itself (`quadrature`) is
-//! timed but has no error row.
+//! timed but has no error row. `--plot FILE.png` draws, for every evaluator, each grid case's
+//! relative error (the largest over the seven phase functions) against u = kt·h on log-log
+//! axes, with plotters' bitmap backend; labels use a TrueType font found at run time
+//! (DejaVu Sans or Liberation Sans in the usual Linux places), and without one the plot is
+//! drawn unlabeled with a warning.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -24,6 +28,9 @@ pub struct Args {
     /// Seed of the grid jitter.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Also draw relative error against u = kt·h (log-log, one colour per evaluator) to this PNG.
+    #[arg(long)]
+    plot: Option<std::path::PathBuf>,
 }
 
 /// One row of the report.
@@ -64,21 +71,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let grid = visible_grid(args.seed);
     let mut rows = Vec::new();
     let mut reference_ns = Vec::new();
+    let methods: Vec<Method> = Method::ALL
+        .into_iter()
+        .filter(|&m| m != Method::Quadrature)
+        .collect();
+    // Largest error over the phase functions, per method and grid case (for the plot).
+    let mut worst = vec![vec![0.0f64; grid.len()]; methods.len()];
     for phase in Phase::study_set() {
         let truth: Vec<f64> = grid
             .par_iter()
             .map(|c| eval(Method::Quadrature, &phase, c))
             .collect();
         reference_ns.push((phase.name(), time_ns(Method::Quadrature, &phase, &grid)));
-        for m in Method::ALL {
-            if m == Method::Quadrature {
-                continue;
-            }
+        for (mi, &m) in methods.iter().enumerate() {
             let mut errs: Vec<f64> = grid
                 .par_iter()
                 .zip(&truth)
                 .map(|(c, &t)| relative_error(eval(m, &phase, c), t))
                 .collect();
+            for (w, &e) in worst[mi].iter_mut().zip(&errs) {
+                *w = w.max(e);
+            }
             let s = error_stats(&mut errs);
             rows.push(Row {
                 method: m.name(),
@@ -89,6 +102,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 ns: time_ns(m, &phase, &grid),
             });
         }
+    }
+    if let Some(path) = &args.plot {
+        plot(path, &grid, &methods, &worst)?;
     }
     if args.json {
         println!(
@@ -125,5 +141,122 @@ pub fn run(args: Args) -> anyhow::Result<()> {
          1.7e-4 (HG 0.9) / 2.9e-4 (murky); shifting the beyond side too 2.8e-2 (iso); \
          2 × 12 nodes 2.0e-4; 4 × 8 nodes 3.4e-4; plain GL-32 2.8e-4 (MATH.md)."
     );
+    Ok(())
+}
+
+/// TrueType fonts tried for plot labels, in order.
+const FONT_CANDIDATES: [&str; 4] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+];
+
+/// Registers the first font found as plotters' "sans-serif"; false when none is usable.
+fn register_font() -> bool {
+    for path in FONT_CANDIDATES {
+        if let Ok(bytes) = std::fs::read(path) {
+            // plotters keeps fonts for the whole process; the report draws once.
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            if plotters::style::register_font(
+                "sans-serif",
+                plotters::style::FontStyle::Normal,
+                bytes,
+            )
+            .is_ok()
+            {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+fn plot(
+    path: &std::path::Path,
+    grid: &[GridCase],
+    methods: &[Method],
+    worst: &[Vec<f64>],
+) -> anyhow::Result<()> {
+    use plotters::prelude::*;
+    const W: u32 = 1200;
+    const H: u32 = 800;
+    // Errors below 1e−17 (exact agreement) are drawn on the floor of the axis.
+    const FLOOR: f64 = 1e-17;
+    let labeled = register_font();
+    if !labeled {
+        eprintln!(
+            "warning: no TrueType font found (tried {}); drawing the plot without labels",
+            FONT_CANDIDATES.join(", ")
+        );
+    }
+    let u_min = grid.iter().map(GridCase::u).fold(f64::INFINITY, f64::min);
+    let u_max = grid.iter().map(GridCase::u).fold(0.0, f64::max);
+    let e_max = worst.iter().flatten().copied().fold(FLOOR, f64::max);
+    let mut buf = vec![0u8; (W * H * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (W, H)).into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(70);
+        if labeled {
+            builder.caption(
+                "Relative error of Γ vs u = kt·h (max over 7 phase functions)",
+                ("sans-serif", 24),
+            );
+        }
+        let mut chart = builder
+            .build_cartesian_2d(
+                (u_min * 0.8..u_max * 1.25).log_scale(),
+                (FLOOR..e_max * 10.0).log_scale(),
+            )
+            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        let mut mesh = chart.configure_mesh();
+        if labeled {
+            mesh.x_desc("u = kt·h")
+                .y_desc("relative error vs quadrature")
+                .x_label_formatter(&|v| format!("{v:.0e}"))
+                .y_label_formatter(&|v| format!("{v:.0e}"))
+                .label_style(("sans-serif", 16));
+        } else {
+            mesh.x_labels(0).y_labels(0);
+        }
+        mesh.draw().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        for (mi, m) in methods.iter().enumerate() {
+            let color = Palette99::pick(mi).to_rgba();
+            let series = chart
+                .draw_series(
+                    grid.iter()
+                        .zip(&worst[mi])
+                        .map(|(c, &e)| Circle::new((c.u(), e.max(FLOOR)), 1, color.filled())),
+                )
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            if labeled {
+                series
+                    .label(m.name())
+                    .legend(move |(x, y)| Circle::new((x, y), 4, color.filled()));
+            }
+        }
+        if labeled {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 16))
+                .position(SeriesLabelPosition::LowerRight)
+                .draw()
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        }
+        root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    }
+    image::RgbImage::from_raw(W, H, buf)
+        .context("plot buffer has the wrong size")?
+        .save(path)
+        .with_context(|| format!("writing {}", path.display()))?;
+    eprintln!("wrote {}", path.display());
     Ok(())
 }

@@ -68,6 +68,9 @@ pub struct Args {
     /// Samples per light per media piece of each ray (reference renderer).
     #[arg(long, default_value_t = 256)]
     pub spp: u32,
+    /// Screen tile size (pixels) for binning shadow planes (cpu renderer).
+    #[arg(long, default_value_t = 16)]
+    pub tile: usize,
     /// Print the time spent preparing and rendering.
     #[arg(long)]
     pub timings: bool,
@@ -147,7 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     Bounded::Exact => BoundedModel::Exact,
                     Bounded::ConstantR => BoundedModel::ConstantR,
                 },
-                ..AnalyticOptions::default()
+                tile: args.tile.max(1),
             };
             let t1 = Instant::now();
             let (image, stats) = cpu::analytic::render(&world, w, h, &options);

@@ -202,7 +202,7 @@ fn pixel(
         let crossings = &mut scratch.crossings;
         crossings.clear();
         for flip in prep.bins.at(x, y) {
-            if let Some((xc, sign)) = flip.crossing(o, w)
+            if let Some((xc, sign)) = flip.crossing(w)
                 && xc < x_end
             {
                 crossings.push((xc, sign));

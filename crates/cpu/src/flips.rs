@@ -18,7 +18,8 @@
 //! front of the camera (depth ≥ 0, Sutherland–Hodgman on homogeneous coordinates, which is exact
 //! through points at infinity), projected, and its bounding rectangle (grown by one pixel for
 //! rounding; a vertex on the camera plane extends it to the screen's edge in its direction)
-//! marks the screen tiles it may cover. A pixel's ray can cross the surface only if the pixel's
+//! bounds the tiles it may cover; of those, a tile is kept unless one edge of the projected
+//! polygon separates it (a separating-axis test, with the same one-pixel margin). A pixel's ray can cross the surface only if the pixel's
 //! tile is marked, so the per-pixel test over the tile's list is exact.
 
 use glam::DVec3;
@@ -71,14 +72,88 @@ impl Flip {
     }
 }
 
-/// Screen tiles with the flip surfaces that may cover each.
+/// A flip surface prepared for rays from one origin O (the camera): the signed-volume edge
+/// predicates of `geometry::shadow::crossing` / `triangle_crossing` are linear in the ray
+/// direction d once O is fixed (u·(O−S)×d = d·(u × (O−S)), …), so each costs one dot product.
+/// Two surfaces sharing an edge line evaluate the same vector, negated, so the test stays
+/// watertight.
+#[derive(Clone, Copy, Debug)]
+pub struct CameraFlip {
+    /// Normal n (unnormalised; lit side for quads, front side for triangles).
+    n: DVec3,
+    /// n·(S − O) for quads, n·(P0 − O) for triangles: t = this / (n·d).
+    n_dot: f64,
+    /// Edge vectors e_k: edge k's predicate is e_k·d.
+    e: [DVec3; 3],
+    /// Whether this is a quad (3 predicates: S→A, S→B, A→B) or a triangle (3 edges).
+    quad: bool,
+}
+
+impl CameraFlip {
+    /// Prepares `flip` for rays from `o`.
+    pub fn new(flip: &Flip, o: DVec3) -> CameraFlip {
+        match *flip {
+            Flip::Quad(p) => {
+                let s = p.light;
+                let (u, v, oo) = (p.a - s, p.b - s, o - s);
+                let n = u.cross(v);
+                CameraFlip {
+                    n,
+                    n_dot: -n.dot(oo),
+                    e: [u.cross(oo), -v.cross(oo), (v - u).cross(oo)],
+                    quad: true,
+                }
+            }
+            Flip::Tri { p, light } => {
+                let [p0, p1, p2] = p.map(|q| q - light);
+                let oo = o - light;
+                let edge = |a: DVec3, b: DVec3| a.cross(b) + (b - a).cross(oo);
+                let n = (p1 - p0).cross(p2 - p0);
+                CameraFlip {
+                    n,
+                    n_dot: n.dot(p0 - oo),
+                    e: [edge(p0, p1), edge(p1, p2), edge(p2, p0)],
+                    quad: false,
+                }
+            }
+        }
+    }
+
+    /// [`Flip::crossing`] for a ray from the prepared origin with direction `d`.
+    #[inline]
+    pub fn crossing(&self, d: DVec3) -> Option<(f64, i32)> {
+        let nd = self.n.dot(d);
+        if nd == 0.0 || !nd.is_finite() {
+            return None;
+        }
+        // The predicates of `geometry::shadow::crossing` and `triangle_crossing`, with the
+        // crossing direction's sign σ (checked against them by the binning test).
+        let sigma = nd.signum();
+        let (a, b) = (sigma * self.e[0].dot(d), sigma * self.e[1].dot(d));
+        let against = nd < 0.0;
+        let inside = if self.quad {
+            a > 0.0 && b >= 0.0 && sigma * (nd + self.e[2].dot(d)) <= 0.0
+        } else {
+            a >= 0.0 && b >= 0.0 && sigma * self.e[2].dot(d) >= 0.0
+        };
+        if !inside {
+            return None;
+        }
+        let x = self.n_dot / nd;
+        // Quads: entering shadow when running against the lit-side normal. Triangles (front
+        // toward the light): running against the front normal enters shadow too.
+        (x > 0.0 && x.is_finite()).then_some((x, if against { 1 } else { -1 }))
+    }
+}
+
+/// Screen tiles with the flip surfaces that may cover each, prepared for the camera origin.
 #[derive(Debug)]
 pub struct Bins {
     tile: usize,
     tiles_x: usize,
     tiles_y: usize,
     /// `lists[ty * tiles_x + tx]` = the surfaces of that tile.
-    lists: Vec<Vec<Flip>>,
+    lists: Vec<Vec<CameraFlip>>,
 }
 
 /// The camera's view of the screen, for binning.
@@ -110,7 +185,7 @@ impl ScreenFrame {
 
     /// The pixel rectangle [x0, x1) × [y0, y1) that may contain the surface's projection, or
     /// `None` when it lies entirely behind the camera.
-    fn pixel_rect(&self, flip: &Flip) -> Option<(f64, f64, f64, f64)> {
+    fn pixel_rect(&self, flip: &Flip) -> Option<Footprint> {
         let (r, u, f) = self.basis;
         let (poly, n) = flip.polygon();
         // View coordinates (x right, y up, z = depth forward) and w.
@@ -147,13 +222,14 @@ impl ScreenFrame {
             f64::INFINITY,
             f64::NEG_INFINITY,
         );
-        for v in &out[..m] {
+        let mut polygon = [[0.0f64; 2]; 8];
+        for (k, v) in out[..m].iter().enumerate() {
             // NDC of the vertex; on the camera plane (z = 0) its image is at infinity in the
             // direction (x, y), or anywhere when it is the camera position itself.
             let (nx, ny) = if v[2] > 0.0 {
                 (v[0] / (v[2] * sx), v[1] / (v[2] * sy))
             } else if v[0] == 0.0 && v[1] == 0.0 {
-                return Some((0.0, self.width as f64, 0.0, self.height as f64));
+                return Some(Footprint::everywhere(self));
             } else {
                 (
                     if v[0] == 0.0 {
@@ -170,15 +246,79 @@ impl ScreenFrame {
             };
             let px = (nx + 1.0) * 0.5 * self.width as f64;
             let py = (1.0 - ny) * 0.5 * self.height as f64;
+            polygon[k] = [px, py];
             x0 = x0.min(px);
             x1 = x1.max(px);
             y0 = y0.min(py);
             y1 = y1.max(py);
         }
         if x0.is_nan() || y0.is_nan() || x1.is_nan() || y1.is_nan() {
-            return Some((0.0, self.width as f64, 0.0, self.height as f64));
+            return Some(Footprint::everywhere(self));
         }
-        Some((x0 - 1.0, x1 + 1.0, y0 - 1.0, y1 + 1.0))
+        let finite = polygon[..m]
+            .iter()
+            .all(|p| p[0].is_finite() && p[1].is_finite());
+        Some(Footprint {
+            rect: (x0 - 1.0, x1 + 1.0, y0 - 1.0, y1 + 1.0),
+            polygon: if finite { Some((polygon, m)) } else { None },
+        })
+    }
+}
+
+/// The screen footprint of a flip surface: a bounding rectangle in pixels (grown by one pixel)
+/// and, when every projected vertex is finite, the projected convex polygon.
+struct Footprint {
+    rect: (f64, f64, f64, f64),
+    polygon: Option<([[f64; 2]; 8], usize)>,
+}
+
+impl Footprint {
+    fn everywhere(screen: &ScreenFrame) -> Footprint {
+        Footprint {
+            rect: (0.0, screen.width as f64, 0.0, screen.height as f64),
+            polygon: None,
+        }
+    }
+
+    /// Whether the polygon may overlap the rectangle [x0, x1] × [y0, y1] (separating axes:
+    /// the rectangle's axes are covered by the bounding rectangle, and here each polygon edge's
+    /// normal). `margin` (pixels) grows the polygon for rounding. Conservative for degenerate
+    /// polygons (no edge test).
+    fn overlaps(&self, x0: f64, x1: f64, y0: f64, y1: f64, margin: f64) -> bool {
+        let Some((poly, m)) = &self.polygon else {
+            return true;
+        };
+        let m = *m;
+        if m < 3 {
+            return true;
+        }
+        let mut area = 0.0;
+        for k in 0..m {
+            let (p, q) = (poly[k], poly[(k + 1) % m]);
+            area += p[0] * q[1] - q[0] * p[1];
+        }
+        if !(area.abs() > 1e-9) {
+            return true;
+        }
+        let orient = area.signum();
+        let corners = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
+        for k in 0..m {
+            let (p, q) = (poly[k], poly[(k + 1) % m]);
+            let (ex, ey) = (q[0] - p[0], q[1] - p[1]);
+            let len = (ex * ex + ey * ey).sqrt();
+            if !(len > 0.0) {
+                continue;
+            }
+            // Outward distance of each corner from the edge's line (positive = outside).
+            let outside = corners.iter().all(|c| {
+                let cross = ex * (c[1] - p[1]) - ey * (c[0] - p[0]);
+                -orient * cross / len > margin
+            });
+            if outside {
+                return false;
+            }
+        }
+        true
     }
 }
 
@@ -190,9 +330,11 @@ impl Bins {
         let tiles_y = screen.height.div_ceil(tile);
         let mut lists = vec![Vec::new(); tiles_x * tiles_y];
         for flip in flips {
-            let Some((x0, x1, y0, y1)) = screen.pixel_rect(flip) else {
+            let Some(footprint) = screen.pixel_rect(flip) else {
                 continue;
             };
+            let (x0, x1, y0, y1) = footprint.rect;
+            let prepared = CameraFlip::new(flip, screen.origin);
             if x1 < 0.0 || y1 < 0.0 || x0 > screen.width as f64 || y0 > screen.height as f64 {
                 continue;
             }
@@ -200,7 +342,10 @@ impl Bins {
             let clamp_y = |v: f64| (v.max(0.0) / tile as f64).min((tiles_y - 1) as f64) as usize;
             for ty in clamp_y(y0)..=clamp_y(y1) {
                 for tx in clamp_x(x0)..=clamp_x(x1) {
-                    lists[ty * tiles_x + tx].push(*flip);
+                    let (tx0, ty0) = ((tx * tile) as f64, (ty * tile) as f64);
+                    if footprint.overlaps(tx0, tx0 + tile as f64, ty0, ty0 + tile as f64, 1.0) {
+                        lists[ty * tiles_x + tx].push(prepared);
+                    }
                 }
             }
         }
@@ -214,7 +359,7 @@ impl Bins {
 
     /// The surfaces that may cover pixel (`x`, `y`).
     #[inline]
-    pub fn at(&self, x: usize, y: usize) -> &[Flip] {
+    pub fn at(&self, x: usize, y: usize) -> &[CameraFlip] {
         let (tx, ty) = (
             (x / self.tile).min(self.tiles_x - 1),
             (y / self.tile).min(self.tiles_y - 1),
@@ -225,5 +370,87 @@ impl Bins {
     /// Total number of (tile, surface) entries: a measure of the binning's work.
     pub fn entries(&self) -> usize {
         self.lists.iter().map(Vec::len).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn binning_never_loses_a_crossing() {
+        // Random shadow-plane quads and undrawn-cap triangles around and behind a camera,
+        // some passing through the camera plane: every crossing that the brute-force test over
+        // all surfaces finds for a pixel's primary ray is also in that pixel's tile list.
+        let camera = scene::Camera::new(
+            DVec3::new(0.0, 1.0, 4.0),
+            DVec3::new(0.3, 0.8, 0.0),
+            DVec3::Y,
+            55.0,
+            [64, 48],
+            0.05,
+            100.0,
+        )
+        .unwrap();
+        let (w, h) = (64usize, 48usize);
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        let mut v = |s: f64| {
+            DVec3::new(
+                rng.random_range(-s..s),
+                rng.random_range(-s..s),
+                rng.random_range(-s..s),
+            )
+        };
+        let mut flips = Vec::new();
+        for _ in 0..200 {
+            let light = DVec3::new(0.0, 3.0, 0.0) + v(3.0);
+            let (a, b) = (light + v(2.0), light + v(2.0));
+            let n = (a - light).cross(b - light).normalize();
+            flips.push(Flip::Quad(geometry::shadow::ShadowPlane {
+                a,
+                b,
+                light,
+                normal: n,
+                vertices: [0, 1],
+                caster: 0,
+            }));
+            let p0 = DVec3::new(0.0, 1.0, 2.0) + v(4.0);
+            flips.push(Flip::Tri {
+                p: [p0, p0 + v(1.5), p0 + v(1.5)],
+                light,
+            });
+        }
+        let screen = ScreenFrame::new(&camera, w, h);
+        let bins = Bins::new(&screen, &flips, 8);
+        let mut total = 0;
+        for y in 0..h {
+            for x in 0..w {
+                let ray = camera.primary_ray(x as u32, y as u32, w as u32, h as u32);
+                let all: Vec<(f64, i32)> = flips
+                    .iter()
+                    .filter_map(|f| f.crossing(ray.origin, ray.direction))
+                    .collect();
+                let mut binned: Vec<(f64, i32)> = bins
+                    .at(x, y)
+                    .iter()
+                    .filter_map(|f| f.crossing(ray.direction))
+                    .collect();
+                assert_eq!(all.len(), binned.len(), "pixel ({x}, {y})");
+                // Same crossings, same signs; distances agree to f64 rounding of the two
+                // algebraically equal forms (relative 1e-9 is far below any geometric scale).
+                let mut all = all;
+                all.sort_by(|a, b| a.0.total_cmp(&b.0));
+                binned.sort_by(|a, b| a.0.total_cmp(&b.0));
+                for (p, q) in all.iter().zip(&binned) {
+                    assert_eq!(p.1, q.1);
+                    assert!((p.0 - q.0).abs() <= 1e-9 * p.0.max(1.0), "{p:?} {q:?}");
+                }
+                total += all.len();
+            }
+        }
+        assert!(total > 1000, "the random surfaces cross few rays ({total})");
+        // The binning must actually cull: fewer entries than every surface in every tile.
+        assert!(bins.entries() < flips.len() * (w / 8) * (h / 8) / 2);
     }
 }

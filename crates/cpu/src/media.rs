@@ -203,3 +203,91 @@ impl MediaField {
         self.optical_depth(origin, origin + x * dir)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use scatter::Phase;
+
+    fn medium(kt: f64) -> Medium {
+        Medium::new([kt; 3], [1.0; 3], Phase::Isotropic, [0.0; 3]).unwrap()
+    }
+
+    //   x: 0    1    2    3    4    5    6    7    8
+    //      |----global----|==A(box 2..5)==|--global--|
+    //                          |##B(sphere 4..6)##|
+    // A is listed first, so A owns [3, 5] (its part of the overlap [4, 5]) and B owns [5, 6].
+    fn field() -> MediaField {
+        MediaField {
+            global: Some(medium(0.1)),
+            bounded: vec![
+                BoundedMedium {
+                    shape: ConvexShape::aabb(
+                        DVec3::new(3.0, -1.0, -1.0),
+                        DVec3::new(5.0, 1.0, 1.0),
+                    )
+                    .unwrap(),
+                    medium: medium(1.0),
+                },
+                BoundedMedium {
+                    shape: ConvexShape::sphere(DVec3::new(5.0, 0.0, 0.0), 1.0).unwrap(),
+                    medium: medium(2.0),
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn pieces_follow_the_first_listed_rule() {
+        let mut out = Vec::new();
+        field().pieces(DVec3::ZERO, DVec3::X, 0.0, 8.0, &mut out);
+        let got: Vec<(f64, f64, MediumId)> = out.iter().map(|p| (p.x_a, p.x_b, p.medium)).collect();
+        assert_eq!(
+            got,
+            vec![
+                (0.0, 3.0, MediumId::Global),
+                (3.0, 5.0, MediumId::Bounded(0)),
+                (5.0, 6.0, MediumId::Bounded(1)),
+                (6.0, 8.0, MediumId::Global),
+            ]
+        );
+    }
+
+    #[test]
+    fn optical_depth_sums_the_pieces() {
+        let f = field();
+        // 3·0.1 + 2·1 + 1·2 + 2·0.1 = 4.5; a few f64 additions of exact binary values plus the
+        // sphere's root (exact here): 1e-12.
+        let tau = f.optical_depth(DVec3::ZERO, DVec3::new(8.0, 0.0, 0.0));
+        assert!((tau[0] - 4.5).abs() < 1e-12, "{tau:?}");
+        // Symmetric in its end points.
+        let back = f.optical_depth(DVec3::new(8.0, 0.0, 0.0), DVec3::ZERO);
+        assert!((back[1] - 4.5).abs() < 1e-12);
+        // Without a global medium, the gaps are clear.
+        let clear = MediaField {
+            global: None,
+            bounded: f.bounded.clone(),
+        };
+        let tau = clear.optical_depth(DVec3::ZERO, DVec3::new(8.0, 0.0, 0.0));
+        assert!((tau[2] - 4.0).abs() < 1e-12);
+        let mut out = Vec::new();
+        clear.pieces(DVec3::ZERO, DVec3::X, 0.0, f64::INFINITY, &mut out);
+        assert_eq!(out.len(), 2);
+        assert!(MediaField::default().is_empty());
+    }
+
+    #[test]
+    fn a_ray_missing_every_bounded_medium_is_one_global_piece_to_infinity() {
+        let mut out = Vec::new();
+        field().pieces(
+            DVec3::new(0.0, 5.0, 0.0),
+            DVec3::X,
+            0.0,
+            f64::INFINITY,
+            &mut out,
+        );
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].medium, MediumId::Global);
+        assert!(out[0].x_b.is_infinite());
+    }
+}

@@ -186,11 +186,39 @@ pub(crate) struct ObjectFile {
 }
 
 /// `scale = 2.0` or `scale = [1, 2, 1]`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(untagged)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) enum ScaleFile {
     Uniform(f64),
     PerAxis(V3),
+}
+
+impl<'de> Deserialize<'de> for ScaleFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = ScaleFile;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number or an array of 3 numbers")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<ScaleFile, E> {
+                Ok(ScaleFile::Uniform(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<ScaleFile, E> {
+                Ok(ScaleFile::Uniform(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<ScaleFile, E> {
+                Ok(ScaleFile::Uniform(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                seq: A,
+            ) -> Result<ScaleFile, A::Error> {
+                V3::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+                    .map(ScaleFile::PerAxis)
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 #[derive(Debug, Deserialize)]

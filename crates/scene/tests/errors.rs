@@ -496,3 +496,24 @@ fn every_error_names_a_field_or_file_and_nothing_panics() {
         );
     }
 }
+
+#[test]
+fn scale_accepts_a_number_or_three() {
+    let base = format!("{CAMERA}\n[[objects]]\nbox = {{ size = [1, 1, 1] }}\n");
+    let s = Scene::from_toml_str(&format!("{base}scale = 2\n"), "ok.toml").unwrap();
+    assert_eq!(s.objects[0].scale, glam::DVec3::splat(2.0));
+    let s = Scene::from_toml_str(&format!("{base}scale = [1, 2.5, 3]\n"), "ok.toml").unwrap();
+    assert_eq!(s.objects[0].scale, glam::DVec3::new(1.0, 2.5, 3.0));
+    let e = load(&format!("{base}scale = \"big\"\n"));
+    println!("{e}");
+    check(
+        &e,
+        7,
+        9,
+        Some("objects[0].scale"),
+        &["a number or an array of 3 numbers"],
+    );
+    let e = load(&format!("{base}scale = [1, 2]\n"));
+    println!("{e}");
+    check(&e, 7, 9, Some("objects[0].scale"), &["3"]);
+}

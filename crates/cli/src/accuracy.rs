@@ -48,23 +48,26 @@ fn eval(m: Method, p: &Phase, c: &GridCase) -> f64 {
     gamma(m, p, c.kt, c.origin(), c.dir(), 0.0, c.l, c.light())
 }
 
-/// Single-thread ns per evaluation over (a subsample of) the grid.
+/// Single-thread ns per evaluation over (a subsample of) the grid: the fastest of several
+/// passes, which is the least disturbed by other processes on a shared machine.
 fn time_ns(m: Method, p: &Phase, grid: &[GridCase]) -> f64 {
     let step = match m {
         Method::Quadrature | Method::Exact => 8,
         _ => 1,
     };
     let cases: Vec<&GridCase> = grid.iter().step_by(step).collect();
-    let reps = if step == 1 { 3 } else { 1 };
-    let start = Instant::now();
-    let mut acc = 0.0;
-    for _ in 0..reps {
+    let passes = if step == 1 { 5 } else { 2 };
+    let mut best = f64::INFINITY;
+    for _ in 0..passes {
+        let start = Instant::now();
+        let mut acc = 0.0;
         for c in &cases {
             acc += eval(m, p, black_box(c));
         }
+        black_box(acc);
+        best = best.min(start.elapsed().as_nanos() as f64 / cases.len() as f64);
     }
-    black_box(acc);
-    start.elapsed().as_nanos() as f64 / (reps * cases.len()) as f64
+    best
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -136,10 +139,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!(
         "\nBeyond the paper: `log-gl16x2` (2 × 16 Gauss–Legendre nodes in log-pole variables, \
          truncated at optical depth 30 from the segment start, split at the foot T; see \
-         scatter::logpole) targets ≤ 1e-4 for all seven phase functions at about twice the cost \
-         of gl16. Tried on this grid (max error, f64): log-pole without the forward shift \
-         1.7e-4 (HG 0.9) / 2.9e-4 (murky); shifting the beyond side too 2.8e-2 (iso); \
-         2 × 12 nodes 2.0e-4; 4 × 8 nodes 3.4e-4; plain GL-32 2.8e-4 (MATH.md)."
+         scatter::logpole) reaches ≤ 1.1e-5 for all seven phase functions (goal 1e-4), at about \
+         3× the CPU time of gl16 (an expm1 and a sin_cos per node), 2–2.5× in GPU SFU slots. \
+         Tried on this grid (max error, f64): log-pole without the forward shift 1.7e-4 (HG 0.9) \
+         / 2.9e-4 (murky); shifting the beyond side too 2.8e-2 (iso); 2 × 14 nodes 5.3e-5 \
+         (7/8 of the cost); 2 × 12 nodes 2.0e-4; 4 × 8 nodes 3.4e-4; plain GL-32 2.8e-4 \
+         (MATH.md)."
     );
     Ok(())
 }

@@ -1,0 +1,188 @@
+//! End-to-end tests of `render`, `reference`, `diff` and `scenes`, through the built binary.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_crepuscular"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("crepuscular-cli-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn run_ok(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn scenes_lists_every_builtin() {
+    let out = run_ok(bin().arg("scenes"));
+    for name in scene::builtin::names() {
+        assert!(out.contains(name), "{name} missing from:\n{out}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&run_ok(bin().args(["scenes", "--json"]))).unwrap();
+    assert_eq!(
+        json.as_array().unwrap().len(),
+        scene::builtin::names().len()
+    );
+}
+
+#[test]
+fn render_reference_and_diff_agree() {
+    let (cpu_exr, ref_exr, png, diff_png) = (
+        temp("cpu.exr"),
+        temp("ref.exr"),
+        temp("cpu.png"),
+        temp("diff.png"),
+    );
+    run_ok(
+        bin()
+            .args(["render", "stacked-planes", "--size", "80x60", "-o"])
+            .arg(&cpu_exr),
+    );
+    run_ok(
+        bin()
+            .args(["render", "stacked-planes", "--size", "80x60", "-o"])
+            .arg(&png),
+    );
+    run_ok(
+        bin()
+            .args([
+                "reference",
+                "stacked-planes",
+                "--size",
+                "80x60",
+                "--spp",
+                "256",
+                "-o",
+            ])
+            .arg(&ref_exr),
+    );
+    let a = cpu::Image::read(&cpu_exr).unwrap();
+    assert_eq!((a.width, a.height), (80, 60));
+    assert!(a.rgb.iter().any(|p| p[0] > 0.0), "black image");
+    let p = cpu::Image::read(&png).unwrap();
+    assert_eq!((p.width, p.height), (80, 60));
+    let out = run_ok(
+        bin()
+            .arg("diff")
+            .arg(&cpu_exr)
+            .arg(&ref_exr)
+            .arg("--json")
+            .arg("--out")
+            .arg(&diff_png),
+    );
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in ["rmse", "relative_rmse", "max_abs", "psnr"] {
+        assert!(v[key].is_number(), "{key} missing in {out}");
+    }
+    // The two renderers agree within the project's 1% (the reference at 256 spp has about
+    // 0.1% noise on this scene).
+    assert!(v["relative_rmse"].as_f64().unwrap() < 1e-2, "{out}");
+    assert!(diff_png.is_file());
+    // An image against itself: zero error, PSNR null (infinite).
+    let same: serde_json::Value = serde_json::from_str(&run_ok(
+        bin().arg("diff").arg(&cpu_exr).arg(&cpu_exr).arg("--json"),
+    ))
+    .unwrap();
+    assert_eq!(same["relative_rmse"].as_f64(), Some(0.0));
+    assert!(same["psnr"].is_null());
+}
+
+#[test]
+fn bad_input_fails_with_a_message() {
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                "render".into(),
+                "no-such-scene".into(),
+                "-o".into(),
+                "x.png".into(),
+            ],
+            "no-such-scene",
+        ),
+        (
+            vec![
+                "render".into(),
+                "sphere-spot".into(),
+                "-o".into(),
+                "x.tiff".into(),
+            ],
+            "unknown image format",
+        ),
+        (
+            vec![
+                "render".into(),
+                "sphere-spot".into(),
+                "-o".into(),
+                "x.png".into(),
+                "--evaluator".into(),
+                "nope".into(),
+            ],
+            "evaluator",
+        ),
+        (
+            vec![
+                "render".into(),
+                "sphere-spot".into(),
+                "-o".into(),
+                "x.png".into(),
+                "--size".into(),
+                "10".into(),
+            ],
+            "WxH",
+        ),
+        (
+            vec![
+                "render".into(),
+                "sphere-spot".into(),
+                "-o".into(),
+                "x.png".into(),
+                "--renderer".into(),
+                "gpu".into(),
+            ],
+            "GPU",
+        ),
+        (
+            vec![
+                "diff".into(),
+                "missing-a.exr".into(),
+                "missing-b.exr".into(),
+            ],
+            "missing-a.exr",
+        ),
+        (
+            vec![
+                "reference".into(),
+                "sphere-spot".into(),
+                "-o".into(),
+                "x.exr".into(),
+                "--target-noise=-1".into(),
+            ],
+            "target-noise",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = bin()
+            .args(&args)
+            .current_dir(std::env::temp_dir())
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(needle),
+            "{args:?}: stderr lacks '{needle}':\n{err}"
+        );
+    }
+}

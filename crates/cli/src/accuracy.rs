@@ -132,6 +132,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.method, r.phase, r.max, r.p99, r.median, r.ns
         );
     }
+    println!(
+        "\n`exact` evaluates Henyey-Greenstein by adaptive quadrature (no closed form), so its \
+         hg rows compare the reference with itself; for the other phases it falls back to \
+         quadrature only where the recurrence's error bound exceeds 1e-9."
+    );
     println!("\nreference (quadrature) ns/eval:");
     for (p, ns) in reference_ns {
         println!("  {p:<10} {ns:>10.0}");

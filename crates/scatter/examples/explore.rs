@@ -49,6 +49,18 @@ fn main() {
                 worst.unwrap()
             );
         }
-        println!("  (quadrature truth {:?})", tq);
+        let closed = grid
+            .iter()
+            .filter(|c| {
+                let s = c.segment();
+                scatter::exact::j_closed_form(&s, &phase)
+                    .is_some_and(|(j, e)| e <= scatter::exact::EXACT_MAX_REL_ERR_BOUND * j.abs())
+            })
+            .count();
+        println!(
+            "  (quadrature truth {:?}; exact used its closed form on {closed} of {} cases)",
+            tq,
+            grid.len()
+        );
     }
 }

@@ -58,8 +58,10 @@ pub struct Caster {
     /// Per triangle, (n, n·a) of the world plane in f64, n = (b − a) × (c − a) in object
     /// winding (negated when `flipped`, so that `n·S > d` always means "faces S").
     planes: Vec<[f64; 4]>,
-    /// Per edge, its two triangles (second `NO_TWIN` for a boundary edge).
+    /// Per edge, its two triangles (second `NO_TWIN` for a boundary edge); the first
+    /// `manifold_edges` entries are the edges with two triangles, then the boundary edges.
     edge_triangles: Vec<[u32; 2]>,
+    manifold_edges: usize,
     /// Per edge, its vertices a → b as the first triangle runs it in object winding.
     edge_vertices: Vec<[u32; 2]>,
     closed: bool,
@@ -128,15 +130,20 @@ impl Caster {
     fn from_valid(mesh: &Mesh, topology: &Topology, world_from_object: Mat4) -> Caster {
         let mut edge_triangles = Vec::with_capacity(topology.edges.len());
         let mut edge_vertices = Vec::with_capacity(topology.edges.len());
+        let (mut boundary_triangles, mut boundary_vertices) = (Vec::new(), Vec::new());
         for e in &topology.edges {
             let h = e.half_edge;
-            let other = match e.kind {
-                EdgeKind::Manifold => topology.twin[h as usize] / 3,
-                _ => NO_TWIN,
-            };
-            edge_triangles.push([h / 3, other]);
-            edge_vertices.push(e.vertices);
+            if e.kind == EdgeKind::Manifold {
+                edge_triangles.push([h / 3, topology.twin[h as usize] / 3]);
+                edge_vertices.push(e.vertices);
+            } else {
+                boundary_triangles.push([h / 3, NO_TWIN]);
+                boundary_vertices.push(e.vertices);
+            }
         }
+        let manifold_edges = edge_triangles.len();
+        edge_triangles.append(&mut boundary_triangles);
+        edge_vertices.append(&mut boundary_vertices);
         let mut caster = Caster {
             object: mesh.clone(),
             world: Mesh::default(),
@@ -145,6 +152,7 @@ impl Caster {
             planes: Vec::new(),
             edge_triangles,
             edge_vertices,
+            manifold_edges,
             closed: topology.boundary_half_edges.is_empty(),
             boundary_edges: topology.boundary_half_edges.len(),
             version: 0,
@@ -237,34 +245,41 @@ impl Caster {
     pub fn silhouette_into(&self, light: DVec3, out: &mut Silhouette) {
         out.light = light;
         out.facing.clear();
-        out.facing.extend(
-            self.planes
-                .iter()
-                .map(|&[x, y, z, d]| x * light.x + y * light.y + z * light.z > d),
-        );
-        out.edges.clear();
-        let facing = &out.facing;
-        for (e, &[t0, t1]) in self.edge_triangles.iter().enumerate() {
-            let f0 = facing[t0 as usize];
-            let f1 = t1 != NO_TWIN && facing[t1 as usize];
-            if f0 == f1 {
-                continue;
-            }
+        out.facing.resize(self.planes.len(), false);
+        for (f, &[x, y, z, d]) in out.facing.iter_mut().zip(&self.planes) {
+            *f = x * light.x + y * light.y + z * light.z > d;
+        }
+        // Local vectors: pushing into a field of `out` while reading another makes the
+        // compiler reload the facing slice on every edge.
+        let mut edges = std::mem::take(&mut out.edges);
+        edges.clear();
+        let facing: &[bool] = &out.facing;
+        let flipped = self.flipped;
+        let mut emit = |e: usize, f0: bool, t0: u32, t1: u32| {
             let [a, b] = self.edge_vertices[e];
             // Object winding: t0 runs a → b, t1 runs b → a. A mirroring placement reverses both.
-            let (front, back, forward) = if f0 { (t0, t1, true) } else { (t1, t0, false) };
-            let vertices = if forward != self.flipped {
-                [a, b]
-            } else {
-                [b, a]
-            };
-            out.edges.push(SilhouetteEdge {
+            let (front, back) = if f0 { (t0, t1) } else { (t1, t0) };
+            let vertices = if f0 != flipped { [a, b] } else { [b, a] };
+            edges.push(SilhouetteEdge {
                 vertices,
                 front_triangle: front,
                 back_triangle: back,
             });
+        };
+        let (manifold, boundary) = self.edge_triangles.split_at(self.manifold_edges);
+        for (e, &[t0, t1]) in manifold.iter().enumerate() {
+            let f0 = facing[t0 as usize];
+            if f0 != facing[t1 as usize] {
+                emit(e, f0, t0, t1);
+            }
         }
-        out.loops = link_loops(&out.edges, self.world.positions.len());
+        for (i, &[t0, _]) in boundary.iter().enumerate() {
+            if facing[t0 as usize] {
+                emit(self.manifold_edges + i, true, t0, NO_TWIN);
+            }
+        }
+        out.loops = link_loops(&edges, self.world.positions.len());
+        out.edges = edges;
     }
 }
 

@@ -88,15 +88,17 @@ struct Report {
 }
 
 fn load(path: &Path) -> anyhow::Result<Mesh> {
+    // `MeshError`'s message is complete; flatten it so `{:#}` does not repeat its source.
+    let flat = |e: geometry::MeshError| anyhow::anyhow!(e.to_string());
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
-        Some("obj") => Ok(geometry::load_obj(path)?),
+        Some("obj") => geometry::load_obj(path).map_err(flat),
         Some("gltf") | Some("glb") => {
             let mut mesh = Mesh::default();
-            for part in geometry::load_gltf(path)? {
+            for part in geometry::load_gltf(path).map_err(flat)? {
                 mesh.append(&part.world_mesh());
             }
             Ok(mesh)

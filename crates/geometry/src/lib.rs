@@ -1,5 +1,10 @@
 //! Meshes, topology, silhouettes, shadow planes and ray queries for crepuscular.
 //!
+//! The geometry half of Biri, Arquès & Michelin (WSCG 2006), §5.1.1–5.1.5 and §5.2: the
+//! silhouettes of shadow casters seen from a point light, the shadow planes extruded from them
+//! (with the caps a z-fail surface-shadow pass needs), their back-to-front order, camera
+//! facing and culling against a bounded medium, and the ray queries the CPU renderers use.
+//!
 //! Meshes and files:
 //! * [`Mesh`]: indexed triangles, counter-clockwise = outward front face; [`Mesh::transformed`],
 //!   [`Mesh::weld_exact`] (explicit repair), [`Mesh::bounds`] ([`Aabb`]), [`Mesh::append`].
@@ -9,24 +14,38 @@
 //! * [`primitives`]: `uv_sphere`, `cuboid` (the box), `slab`, `cylinder`, `pen`, `torus`,
 //!   `cone_open` (for spot lights), all along +Z.
 //!
-//! Conventions: positions are f32 world units; exact predicates (facing, crossings) are
-//! evaluated in f64.
+//! Topology ([`topology`]): flat half-edge arrays (`3t + k`, sentinel [`NO_TWIN`]), analysis
+//! of any mesh ([`Topology::new`]: components, boundary, non-manifold and inconsistent edges,
+//! genus) and validation as a separate step ([`Topology::validate`] → [`TopologyError`]).
+//!
+//! Shadows:
+//! * [`Caster`] ([`silhouette`]): a validated mesh placed in the world; [`Caster::silhouette`]
+//!   for a light gives the light-facing triangles, the oriented silhouette edges and their
+//!   loops; [`SilhouetteCache`] recomputes only for moved casters or a moved light.
+//! * [`shadow`]: [`shadow_planes`] ([`ShadowPlane`]: edge A → B, light, normal toward the lit
+//!   side), [`shadow_caps`], [`ShadowPlane::order_key`] / [`sort_back_to_front`],
+//!   [`ShadowPlane::faces_camera`], [`ShadowPlane::can_cut`] (box culling),
+//!   [`ShadowPlane::meshed`], and [`plane_crossings`] of a ray (sorted, entering/leaving, f64).
+//! * [`TriangleBvh`] ([`bvh`]): closest hit and any hit over triangles (`obvhs` CWBVH), `Sync`.
+//!
+//! Conventions: positions are f32 world units; the predicates (facing, crossings, culling) are
+//! evaluated in f64. Symbols: S the light, O the camera, A and B a silhouette edge's ends.
 
+pub mod bvh;
 pub mod load;
 pub mod mesh;
 pub mod primitives;
+pub mod shadow;
+pub mod silhouette;
+pub mod topology;
 
+pub use bvh::{Hit, TriangleBvh};
 pub use load::{GltfMesh, MeshError, load_gltf, load_obj, load_obj_bytes};
 pub use mesh::{Aabb, Mesh, MeshDataError};
 pub use primitives::PrimitiveError;
-pub mod topology;
-pub use topology::{Component, Edge, EdgeKind, NO_TWIN, Topology, TopologyError};
-pub mod bvh;
-pub mod shadow;
-pub mod silhouette;
-pub use bvh::{Hit, TriangleBvh};
 pub use shadow::{
     Crossing, MeshedPlane, ShadowPlane, plane_crossings, shadow_caps, shadow_planes,
     sort_back_to_front,
 };
 pub use silhouette::{Caster, Silhouette, SilhouetteCache, SilhouetteEdge, SilhouetteLoop};
+pub use topology::{Component, Edge, EdgeKind, NO_TWIN, Topology, TopologyError};

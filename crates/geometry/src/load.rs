@@ -26,7 +26,8 @@ use crate::mesh::{Mesh, MeshDataError};
 /// An error while loading a mesh file. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
-    /// The file cannot be read.
+    /// The file cannot be read. (The message includes `source`, which is also the error
+    /// source: print chains without repeating it, e.g. with `to_string()`.)
     #[error("{}: cannot read the file: {source}", .path.display())]
     Io {
         /// The file.
@@ -35,14 +36,14 @@ pub enum MeshError {
         source: std::io::Error,
     },
     /// The OBJ parser rejected the file.
-    #[error("{}{}: OBJ {source}{}", .path.display(), line_suffix(*.line), .detail)]
+    #[error("{}{}: OBJ {error}{}", .path.display(), line_suffix(*.line), .detail)]
     Obj {
         /// The file.
         path: PathBuf,
         /// The 1-based line of the problem, where it could be located.
         line: Option<usize>,
-        /// What `tobj` reported.
-        source: tobj::LoadError,
+        /// What `tobj` reported (shown in the message, so not also an error source).
+        error: tobj::LoadError,
         /// More detail found by re-reading the offending line (may be empty).
         detail: String,
     },
@@ -56,7 +57,8 @@ pub enum MeshError {
         /// How many indices it has.
         count: u32,
     },
-    /// The glTF parser, validator or buffer loader rejected the file.
+    /// The glTF parser, validator or buffer loader rejected the file. (As for `Io`, the
+    /// message includes `source`.)
     #[error("{}: glTF {source}", .path.display())]
     Gltf {
         /// The file.
@@ -87,14 +89,14 @@ pub enum MeshError {
         problem: String,
     },
     /// The loaded mesh has a bad index, a non-finite position, or no triangles.
-    #[error("{}{}: {source}", .path.display(), .part)]
+    #[error("{}{}: {problem}", .path.display(), .part)]
     Data {
         /// The file.
         path: PathBuf,
         /// Which part of the file (empty for OBJ; " mesh M primitive P" for glTF).
         part: String,
-        /// The problem.
-        source: MeshDataError,
+        /// The problem (shown in the message, so not also an error source).
+        problem: MeshDataError,
     },
 }
 
@@ -127,7 +129,7 @@ pub fn load_obj_bytes(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
                 MeshError::Obj {
                     path: path.to_owned(),
                     line,
-                    source,
+                    error: source,
                     detail,
                 }
             },
@@ -170,10 +172,10 @@ pub fn load_obj_bytes(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
             }
         }
     }
-    mesh.check().map_err(|source| MeshError::Data {
+    mesh.check().map_err(|problem| MeshError::Data {
         path: path.to_owned(),
         part: String::new(),
-        source,
+        problem,
     })?;
     Ok(mesh)
 }
@@ -359,7 +361,7 @@ pub fn load_gltf(path: &Path) -> Result<Vec<GltfMesh>, MeshError> {
         return Err(MeshError::Data {
             path: path.to_owned(),
             part: " (no node instances a mesh)".to_owned(),
-            source: MeshDataError::Empty,
+            problem: MeshDataError::Empty,
         });
     }
     Ok(out)
@@ -427,10 +429,10 @@ fn read_primitive(
         positions,
         triangles,
     };
-    out.check().map_err(|source| MeshError::Data {
+    out.check().map_err(|problem| MeshError::Data {
         path: path.to_owned(),
         part: format!(" mesh {} primitive {}", mesh.index(), primitive.index()),
-        source,
+        problem,
     })?;
     Ok(out)
 }

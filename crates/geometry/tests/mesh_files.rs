@@ -230,7 +230,7 @@ fn malformed_gltf_files_give_clear_errors() {
     assert!(matches!(
         err,
         MeshError::Data {
-            source: MeshDataError::IndexOutOfRange { index: 5, .. },
+            problem: MeshDataError::IndexOutOfRange { index: 5, .. },
             ..
         }
     ));

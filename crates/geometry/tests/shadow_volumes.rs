@@ -494,3 +494,41 @@ fn open_teapot_behaves_as_documented() {
         "the teapot's opening must show the documented limit"
     );
 }
+
+#[test]
+fn open_cone_makes_a_spot_light() {
+    // The paper's spot light: a point light inside an open cone (Biri et al. 2006, §6). The
+    // light on the axis faces every triangle, so the rim is the silhouette, one closed loop,
+    // and the volume is exactly the true shadow (every triangle faces the light).
+    let segments = 32;
+    let mesh = primitives::cone_open(0.5, 1.0, segments).unwrap();
+    let caster = Caster::new(&mesh, Mat4::IDENTITY).unwrap();
+    assert!(!caster.is_closed());
+    assert_eq!(caster.boundary_edges(), segments as usize);
+    let bvh = TriangleBvh::new(caster.world_mesh()).unwrap();
+    let mut rng = Pcg64::seed_from_u64(31);
+    let mut tally = Tally {
+        points: 0,
+        shadowed: 0,
+        mismatches: 0,
+    };
+    for z in [0.02, 0.1, 0.4] {
+        let light = DVec3::new(0.0, 0.0, z);
+        let s = caster.silhouette(light);
+        assert!(s.facing.iter().all(|&f| f));
+        assert_eq!(s.edges.len(), segments as usize);
+        assert_eq!(s.loops.len(), 1);
+        assert!(s.loops[0].closed);
+        let volumes = Volumes::new(std::slice::from_ref(&caster), light);
+        check(
+            "cone_open",
+            &volumes,
+            caster.world_mesh(),
+            4000,
+            &mut rng,
+            |x| bvh.any_hit(x, light - x, 0.0, 1.0),
+            &mut tally,
+        );
+    }
+    report("cone_open (spot light)", &tally);
+}

@@ -375,6 +375,38 @@ mod tests {
     }
 
     #[test]
+    fn closed_primitives_are_shared_vertex_manifolds_of_the_right_genus() {
+        let cases = [
+            (uv_sphere(1.0, 32, 16).unwrap(), 0),
+            (uv_sphere(0.5, 3, 2).unwrap(), 0),
+            (cuboid(Vec3::ONE).unwrap(), 0),
+            (slab(1.0, 1.0, 0.01).unwrap(), 0),
+            (cylinder(1.0, 1.0, 5).unwrap(), 0),
+            (pen(1.0, 2.0, 1.0, 7).unwrap(), 0),
+            (torus(2.0, 0.5, 9, 5).unwrap(), 1),
+        ];
+        for (i, (mesh, genus)) in cases.iter().enumerate() {
+            // Shared vertices: no two vertices at the same position.
+            assert_eq!(
+                mesh.weld_exact().positions.len(),
+                mesh.positions.len(),
+                "case {i}"
+            );
+            let topo = crate::Topology::new(mesh).unwrap();
+            assert!(topo.is_closed(), "case {i}");
+            assert_eq!(topo.components.len(), 1, "case {i}");
+            assert_eq!(topo.components[0].genus, Some(*genus), "case {i}");
+            topo.validate(mesh, true).unwrap();
+            topo.check_manifold_vertices(mesh).unwrap();
+        }
+        let cone = cone_open(0.3, 1.0, 12).unwrap();
+        let topo = crate::Topology::new(&cone).unwrap();
+        assert_eq!(topo.boundary_half_edges.len(), 12);
+        assert_eq!(topo.components[0].genus, Some(0)); // a disc
+        assert_eq!(topo.components[0].boundary_loops, 1);
+    }
+
+    #[test]
     fn bad_parameters_are_named() {
         let e = uv_sphere(-1.0, 32, 16).unwrap_err();
         assert_eq!(e.parameter, "radius");

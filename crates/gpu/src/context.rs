@@ -159,6 +159,7 @@ impl GpuContext {
             });
         }
         let wanted = wgpu::Features::FLOAT32_BLENDABLE
+            | wgpu::Features::DEPTH32FLOAT_STENCIL8
             | wgpu::Features::TIMESTAMP_QUERY
             | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
         let required_features = offered & wanted;

@@ -8,6 +8,10 @@ pub fn all() -> Vec<(&'static str, String)> {
         ("tonemap.wgsl", include_str!("tonemap.wgsl").to_string()),
         ("gamma.wgsl", crate::gamma::library_wgsl()),
         ("gamma_batch.wgsl", crate::gamma::batch_wgsl()),
+        ("world.wgsl", crate::renderer::scene_wgsl()),
+        ("passes.wgsl", crate::renderer::scene_wgsl()),
+        ("planes_exact.wgsl", crate::renderer::exact_wgsl()),
+        ("planes_paper.wgsl", crate::renderer::paper_wgsl()),
     ]
 }
 

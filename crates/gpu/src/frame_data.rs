@@ -1,0 +1,612 @@
+//! What the GPU passes read, built from a `scene::Frame` on the CPU: the Rust twins of the WGSL
+//! structs of `world.wgsl`, the drawn triangles, and per light the geometry of the paper's
+//! stages 1 and 2 — silhouettes, shadow planes, caps and their back-to-front order.
+//!
+//! Stage 1 (silhouettes) and stage 2 (shadow planes, caps, flip surfaces, ordering and meshing)
+//! run on the CPU with `geometry`, as in the paper; [`FrameGeometry::build`] times them on the
+//! CPU clock. Silhouettes are cached per (light, caster) and recomputed only when the caster
+//! or the light moved (`geometry::SilhouetteCache`), the paper's stage-1 rule.
+//!
+//! Per light:
+//! * **shadow volume** for the z-fail stencil (Everitt & Kilgard 2002): side quads (far edge at
+//!   w = 0) and front caps, drawn with the depth test, and back caps at infinity (w = 0), drawn
+//!   without it (they are behind everything, so they always count as failing the depth test);
+//!   all faces counter-clockwise seen from outside the volume;
+//! * **flip surfaces** (exact mode): the shadow planes and the front caps of casters that are
+//!   not drawn (a spot's open cone), each vertex carrying its plane (lit-side normal, offset);
+//! * **paper mode**: the same surfaces sorted by `geometry::ShadowPlane::order_key`
+//!   (cos(S→O, S→M), ascending = back to front, §5.1.4), planes meshed finely near the light
+//!   (`ShadowPlane::meshed`, §5.1.5).
+//!
+//! The radiance model is crates/cpu's (its crate documentation): media, materials and lights
+//! are copied as they are, in f32.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use geometry::silhouette::{Caster, SilhouetteCache};
+use geometry::{ShadowPlane, shadow_caps, shadow_planes};
+use glam::DVec3;
+use scene::{Frame, ObjectId};
+
+use crate::gamma::{PhaseUniform, ShapeError, ShapeUniform};
+
+/// Media slots the shaders hold: the global medium plus 8 bounded media (`MAX_MEDIA`).
+pub const MAX_BOUNDED_MEDIA: usize = 8;
+
+/// Rows of a meshed shadow plane in paper mode (geometric spacing from the edge).
+pub const PAPER_PLANE_ROWS: u32 = 24;
+/// The last finite row of a meshed plane, in multiples of the edge's distance from the light.
+pub const PAPER_PLANE_FAR: f64 = 200.0;
+
+/// Rust twin of `FrameParams` in `world.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct FrameUniform {
+    /// clip_from_world with the far plane at infinity (column-major).
+    pub clip_from_world: [[f32; 4]; 4],
+    /// Camera position O (xyz), tan(fov_y/2) (w).
+    pub camera: [f32; 4],
+    /// Camera right (xyz), aspect W/H (w).
+    pub right: [f32; 4],
+    /// Camera up (xyz), width in pixels (w).
+    pub up: [f32; 4],
+    /// Camera forward (xyz), height in pixels (w).
+    pub forward: [f32; 4],
+    /// Lights, media slots used, has_global, Gauss–Legendre nodes.
+    pub counts: [u32; 4],
+    /// Node-pool capacity, max crossings per pixel, unused, unused.
+    pub lists: [u32; 4],
+}
+
+/// Rust twin of `MediumGpu` in `world.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MediumGpu {
+    /// Extinction kt per metre, RGB (w unused).
+    pub kt: [f32; 4],
+    /// Scattering σs = albedo·kt per metre, RGB.
+    pub sigma_s: [f32; 4],
+    /// Ambient radiance A of the fog term, RGB.
+    pub ambient: [f32; 4],
+    /// The phase function.
+    pub phase: PhaseUniform,
+    /// The region (unbounded for the global medium).
+    pub shape: ShapeUniform,
+}
+
+/// Rust twin of `LightGpu` in `world.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LightGpu {
+    /// Position S, metres (w = 1).
+    pub position: [f32; 4],
+    /// RGB intensity I, W/sr (w = 0).
+    pub intensity: [f32; 4],
+}
+
+/// Rust twin of `MaterialGpu` in `world.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MaterialGpu {
+    /// Diffuse kd (rgb), shininess n (w).
+    pub diffuse: [f32; 4],
+    /// Specular ks (rgb), 0.
+    pub specular: [f32; 4],
+}
+
+/// Rust twin of `LightParams` in `world.wgsl`; one per light at a 256-byte stride.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LightUniform {
+    /// Index into the light array.
+    pub index: u32,
+    /// Padding.
+    pub _pad: [u32; 3],
+}
+
+/// A drawn vertex (`ObjectVertex` in `passes.wgsl`): position (w = 1), flat geometric normal,
+/// material index.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ObjectVertex {
+    /// World position, w = 1.
+    pub position: [f32; 4],
+    /// Unit geometric normal of the triangle (counter-clockwise front).
+    pub normal: [f32; 3],
+    /// Index into the material array.
+    pub material: u32,
+}
+
+/// A flip-surface vertex (`FlipVertex` in `planes_exact.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct FlipVertex {
+    /// Homogeneous world position (w = 0 at infinity).
+    pub position: [f32; 4],
+    /// Lit-side unit normal (xyz) and n·Q for a point Q of the plane (w).
+    pub plane: [f32; 4],
+}
+
+/// Why a frame cannot be drawn by the GPU renderer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    /// More bounded media than the shaders hold.
+    #[error("the frame has {count} bounded media; the GPU renderer holds at most {max}")]
+    TooManyMedia {
+        /// Bounded media in the frame.
+        count: usize,
+        /// [`MAX_BOUNDED_MEDIA`].
+        max: usize,
+    },
+    /// A medium's shape cannot go to the GPU.
+    #[error("bounded medium '{name}': {source}")]
+    Shape {
+        /// The medium's name.
+        name: String,
+        /// What is wrong.
+        #[source]
+        source: ShapeError,
+    },
+}
+
+/// One light's geometry for the passes.
+#[derive(Default)]
+pub struct LightGeometry {
+    /// Side quads (as triangles) and front caps, homogeneous positions.
+    pub volume: Vec<[f32; 4]>,
+    /// Back caps at infinity (w = 0), reversed winding.
+    pub dark_caps: Vec<[f32; 4]>,
+    /// Flip surfaces as triangles with their planes (exact mode).
+    pub flips: Vec<FlipVertex>,
+    /// Flip surfaces meshed and sorted back to front (paper mode), homogeneous positions.
+    pub paper: Vec<[f32; 4]>,
+    /// Number of shadow planes.
+    pub planes: usize,
+}
+
+/// CPU times of the paper's stages 1 and 2 for one frame, seconds.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CpuStageTimes {
+    /// Stage 1: silhouettes (cached per light and caster).
+    pub silhouettes: f64,
+    /// Stage 2: shadow planes, caps, flip surfaces, paper-mode ordering and meshing.
+    pub planes: f64,
+}
+
+/// A caster kept between frames (built once from the object-space mesh, re-placed when the
+/// object moves).
+struct CachedCaster {
+    caster: Caster,
+    /// The object-space mesh it was built from (another scene may reuse the object id).
+    mesh: std::sync::Arc<geometry::Mesh>,
+    version: u64,
+    drawn: bool,
+}
+
+/// Per-renderer caches of casters and silhouettes (stage 1 work saved between frames).
+#[derive(Default)]
+pub struct GeometryCache {
+    casters: HashMap<ObjectId, CachedCaster>,
+    cones: HashMap<usize, (u64, Caster, std::sync::Arc<geometry::Mesh>)>,
+    silhouettes: SilhouetteCache,
+    /// Human-readable notes (casters the renderer could not use), deduplicated.
+    pub notes: Vec<String>,
+}
+
+/// Everything a frame uploads.
+pub struct FrameGeometry {
+    /// The frame uniform (without the list fields, which the renderer fills).
+    pub frame: FrameUniform,
+    /// Media slots: the global medium (or a clear placeholder) then the bounded media.
+    pub media: Vec<MediumGpu>,
+    /// Lights.
+    pub lights: Vec<LightGpu>,
+    /// Materials of drawn objects.
+    pub materials: Vec<MaterialGpu>,
+    /// Drawn triangles, three vertices each.
+    pub objects: Vec<ObjectVertex>,
+    /// Per light.
+    pub per_light: Vec<LightGeometry>,
+    /// Stage 1 and 2 CPU times.
+    pub cpu: CpuStageTimes,
+}
+
+fn v4(v: DVec3, w: f32) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w]
+}
+
+fn medium_gpu(medium: &scatter::Medium, shape: ShapeUniform) -> MediumGpu {
+    let kt = medium.kt();
+    let ss = medium.sigma_s();
+    let a = medium.ambient();
+    MediumGpu {
+        kt: [kt[0] as f32, kt[1] as f32, kt[2] as f32, 0.0],
+        sigma_s: [ss[0] as f32, ss[1] as f32, ss[2] as f32, 0.0],
+        ambient: [a[0] as f32, a[1] as f32, a[2] as f32, 0.0],
+        phase: PhaseUniform::new(&medium.phase()),
+        shape,
+    }
+}
+
+/// Pushes a convex polygon (counter-clockwise) as a triangle fan, each vertex mapped by `f`.
+fn emit<T>(poly: &[glam::Vec4], out: &mut Vec<T>, f: impl Fn(glam::Vec4) -> T) {
+    for k in 1..poly.len().saturating_sub(1) {
+        out.push(f(poly[0]));
+        out.push(f(poly[k]));
+        out.push(f(poly[k + 1]));
+    }
+}
+
+fn plane_of(normal: DVec3, point: DVec3) -> [f32; 4] {
+    v4(normal, normal.dot(point) as f32)
+}
+
+impl FrameGeometry {
+    /// Builds the GPU data of `frame` for a `width` × `height` image with `nodes`-point
+    /// Gauss–Legendre (8 or 16), running stages 1 and 2 on the CPU.
+    pub fn build(
+        frame: &Frame,
+        width: u32,
+        height: u32,
+        nodes: u32,
+        cache: &mut GeometryCache,
+    ) -> Result<FrameGeometry, FrameError> {
+        if frame.media.len() > MAX_BOUNDED_MEDIA {
+            return Err(FrameError::TooManyMedia {
+                count: frame.media.len(),
+                max: MAX_BOUNDED_MEDIA,
+            });
+        }
+        let camera = &frame.camera;
+        let o = camera.position();
+        let (right, up, forward) = camera.basis();
+        // Reversed-Z with the far plane at infinity: depth = near / distance, so f32 depth keeps
+        // ~1e−7 relative precision at every distance (the z-fail comparisons of shadow planes
+        // against surfaces decide hard-shadow edges), points at infinity (w = 0) land exactly
+        // on depth 0, and x, y are the scene camera's (same fov and aspect).
+        let clip_from_view = glam::DMat4::perspective_infinite_reverse_rh(
+            camera.fov_y_deg().to_radians(),
+            f64::from(width) / f64::from(height),
+            camera.near(),
+        );
+        let clip = (clip_from_view * camera.view_from_world()).as_mat4();
+        let tan_half = (0.5 * camera.fov_y_deg().to_radians()).tan();
+        let mut media = Vec::with_capacity(1 + frame.media.len());
+        let has_global = frame.medium.is_some();
+        match &frame.medium {
+            Some(m) => media.push(medium_gpu(m, ShapeUniform::unbounded())),
+            None => media.push(bytemuck::Zeroable::zeroed()),
+        }
+        for m in &frame.media {
+            let shape = ShapeUniform::new(&m.shape).map_err(|source| FrameError::Shape {
+                name: m.name.clone(),
+                source,
+            })?;
+            media.push(medium_gpu(&m.medium, shape));
+        }
+        let media_slots = if has_global || !frame.media.is_empty() {
+            media.len() as u32
+        } else {
+            0
+        };
+        let lights: Vec<LightGpu> = frame
+            .lights
+            .iter()
+            .map(|l| LightGpu {
+                position: v4(l.position, 1.0),
+                intensity: v4(l.intensity, 0.0),
+            })
+            .collect();
+        let uniform = FrameUniform {
+            clip_from_world: clip.to_cols_array_2d(),
+            camera: v4(o, tan_half as f32),
+            right: v4(right, (f64::from(width) / f64::from(height)) as f32),
+            up: v4(up, width as f32),
+            forward: v4(forward, height as f32),
+            counts: [
+                lights.len() as u32,
+                media_slots,
+                u32::from(has_global),
+                nodes,
+            ],
+            lists: [0; 4],
+        };
+
+        // Stage 1: casters (moved ones re-placed) and silhouettes.
+        let t1 = Instant::now();
+        cache.update_casters(frame);
+        let mut silhouettes = Vec::new();
+        for (li, light) in frame.lights.iter().enumerate() {
+            let mut per = Vec::new();
+            for (key, drawn) in cache.caster_keys(li) {
+                let Some(caster) = lookup_caster(&cache.casters, &cache.cones, li, key) else {
+                    continue;
+                };
+                let sil = cache
+                    .silhouettes
+                    .get(((li as u64) << 32) | key, caster, light.position)
+                    .clone();
+                per.push((key, sil, drawn));
+            }
+            silhouettes.push(per);
+        }
+        let stage1 = t1.elapsed().as_secs_f64();
+
+        // Stage 2: shadow planes, caps, flips, paper order.
+        let t2 = Instant::now();
+        let mut per_light = Vec::with_capacity(frame.lights.len());
+        let arr = |v: glam::Vec4| v.to_array();
+        let mut planes = Vec::new();
+        let mut front = Vec::new();
+        let mut back = Vec::new();
+        for (li, light) in frame.lights.iter().enumerate() {
+            let s = light.position;
+            let mut g = LightGeometry::default();
+            // (order key, triangles) of paper-mode surfaces.
+            let mut paper_items: Vec<(f64, Vec<[f32; 4]>)> = Vec::new();
+            for (key, sil, drawn) in &silhouettes[li] {
+                let Some(caster) = cache.caster_by_key(li, *key) else {
+                    continue;
+                };
+                planes.clear();
+                shadow_planes(caster, sil, *key as u32, &mut planes);
+                g.planes += planes.len();
+                for p in &planes {
+                    let quad = p.quad();
+                    emit(&quad, &mut g.volume, arr);
+                    let pl = plane_of(p.normal, p.light);
+                    emit(&quad, &mut g.flips, |v| FlipVertex {
+                        position: v.to_array(),
+                        plane: pl,
+                    });
+                    paper_items.push((p.order_key(o), meshed_triangles(p)));
+                }
+                front.clear();
+                back.clear();
+                shadow_caps(caster, sil, &mut front, &mut back);
+                for tri in &front {
+                    emit(tri, &mut g.volume, arr);
+                }
+                for tri in &back {
+                    emit(tri, &mut g.dark_caps, arr);
+                }
+                if !drawn {
+                    // Front caps of an undrawn caster are crossed by view rays.
+                    for tri in &front {
+                        let p = tri.map(|v| v.truncate().as_dvec3());
+                        let n = (p[1] - p[0]).cross(p[2] - p[0]);
+                        let len = n.length();
+                        if len.is_nan() || len <= 0.0 {
+                            continue;
+                        }
+                        let n = n / len;
+                        let pl = plane_of(n, p[0]);
+                        emit(tri, &mut g.flips, |v| FlipVertex {
+                            position: v.to_array(),
+                            plane: pl,
+                        });
+                        let centroid = (p[0] + p[1] + p[2]) / 3.0;
+                        let mut tris = Vec::new();
+                        emit(tri, &mut tris, arr);
+                        paper_items.push((order_key(s, o, centroid), tris));
+                    }
+                }
+            }
+            paper_items.sort_by(|a, b| a.0.total_cmp(&b.0));
+            g.paper = paper_items.into_iter().flat_map(|(_, t)| t).collect();
+            per_light.push(g);
+        }
+        let stage2 = t2.elapsed().as_secs_f64();
+
+        // Drawn triangles and materials.
+        let mut materials = Vec::new();
+        let mut objects = Vec::with_capacity(frame.triangle_count() * 3);
+        for obj in frame.objects.iter().filter(|o| o.visible) {
+            let index = materials.len() as u32;
+            let m = &obj.material;
+            materials.push(MaterialGpu {
+                diffuse: v4(m.diffuse, m.shininess as f32),
+                specular: v4(m.specular, 0.0),
+            });
+            let mesh = cache.drawn_mesh(obj);
+            for t in &mesh.triangles {
+                let p = t.map(|i| mesh.positions[i as usize]);
+                let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+                for v in p {
+                    objects.push(ObjectVertex {
+                        position: v.extend(1.0).to_array(),
+                        normal: n.to_array(),
+                        material: index,
+                    });
+                }
+            }
+        }
+        if materials.is_empty() {
+            materials.push(bytemuck::Zeroable::zeroed());
+        }
+        Ok(FrameGeometry {
+            frame: uniform,
+            media,
+            lights,
+            materials,
+            objects,
+            per_light,
+            cpu: CpuStageTimes {
+                silhouettes: stage1,
+                planes: stage2,
+            },
+        })
+    }
+}
+
+/// The paper's order key cos(S→O, S→M) for a point M (§5.1.4).
+fn order_key(s: DVec3, o: DVec3, m: DVec3) -> f64 {
+    let (so, sm) = (o - s, m - s);
+    let den = so.length() * sm.length();
+    if den > 0.0 { so.dot(sm) / den } else { 1.0 }
+}
+
+/// A shadow plane meshed for per-vertex evaluation (paper mode), as triangles.
+fn meshed_triangles(p: &ShadowPlane) -> Vec<[f32; 4]> {
+    let m = p.meshed(PAPER_PLANE_ROWS, PAPER_PLANE_FAR, true);
+    let mut out = Vec::with_capacity(m.triangles.len() * 3);
+    for t in &m.triangles {
+        let tri = t.map(|i| m.vertices[i as usize]);
+        emit(&tri, &mut out, |v| v.to_array());
+    }
+    out
+}
+
+/// The caster of light `li` with key `key` (an object id, or `u32::MAX` for the spot cone).
+fn lookup_caster<'a>(
+    casters: &'a HashMap<ObjectId, CachedCaster>,
+    cones: &'a HashMap<usize, (u64, Caster, std::sync::Arc<geometry::Mesh>)>,
+    li: usize,
+    key: u64,
+) -> Option<&'a Caster> {
+    if key == u64::from(u32::MAX) {
+        return cones.get(&li).map(|(_, c, _)| c);
+    }
+    casters.get(&ObjectId(key as u32)).map(|c| &c.caster)
+}
+
+impl GeometryCache {
+    /// Brings the casters up to date with `frame`: new ones built, moved ones re-placed.
+    fn update_casters(&mut self, frame: &Frame) {
+        for obj in frame.objects.iter().filter(|o| o.casts_shadow) {
+            if self
+                .casters
+                .get(&obj.id)
+                .is_some_and(|c| !std::sync::Arc::ptr_eq(&c.mesh, &obj.object_mesh))
+            {
+                self.casters.remove(&obj.id);
+            }
+            match self.casters.get_mut(&obj.id) {
+                Some(c) if c.version == obj.version => c.drawn = obj.visible,
+                Some(c) => {
+                    c.caster
+                        .set_world_from_object(obj.world_from_object.as_mat4());
+                    c.version = obj.version;
+                    c.drawn = obj.visible;
+                }
+                None => match Caster::new(&obj.object_mesh, obj.world_from_object.as_mat4()) {
+                    Ok(caster) => {
+                        self.casters.insert(
+                            obj.id,
+                            CachedCaster {
+                                caster,
+                                mesh: std::sync::Arc::clone(&obj.object_mesh),
+                                version: obj.version,
+                                drawn: obj.visible,
+                            },
+                        );
+                    }
+                    Err(e) => {
+                        let note = format!(
+                            "object '{}': not usable as a shadow caster ({e}); the GPU \
+                             renderer draws no shadow for it",
+                            obj.name
+                        );
+                        if !self.notes.contains(&note) {
+                            self.notes.push(note);
+                        }
+                    }
+                },
+            }
+        }
+        let live: Vec<ObjectId> = frame
+            .objects
+            .iter()
+            .filter(|o| o.casts_shadow)
+            .map(|o| o.id)
+            .collect();
+        self.casters.retain(|id, _| live.contains(id));
+        for (li, light) in frame.lights.iter().enumerate() {
+            let Some(spot) = &light.spot else {
+                self.cones.remove(&li);
+                continue;
+            };
+            let m = spot.world_from_cone.as_mat4();
+            if self
+                .cones
+                .get(&li)
+                .is_some_and(|(_, _, mesh)| !std::sync::Arc::ptr_eq(mesh, &spot.cone_mesh))
+            {
+                self.cones.remove(&li);
+            }
+            if let Some((v, c, _)) = self.cones.get_mut(&li) {
+                if *v != light.version {
+                    c.set_world_from_object(m);
+                    *v = light.version;
+                }
+            } else {
+                match Caster::new(&spot.cone_mesh, m) {
+                    Ok(c) => {
+                        self.cones.insert(
+                            li,
+                            (light.version, c, std::sync::Arc::clone(&spot.cone_mesh)),
+                        );
+                    }
+                    Err(e) => {
+                        let note = format!("light '{}': spot cone unusable ({e})", light.name);
+                        if !self.notes.contains(&note) {
+                            self.notes.push(note);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// (key, drawn) of light `li`'s casters: objects in id order, then the light's spot cone.
+    fn caster_keys(&self, li: usize) -> Vec<(u64, bool)> {
+        let mut out: Vec<(u64, bool)> = self
+            .casters
+            .iter()
+            .map(|(id, c)| (u64::from(id.0), c.drawn))
+            .collect();
+        out.sort_by_key(|(k, _)| *k);
+        if self.cones.contains_key(&li) {
+            out.push((u64::from(u32::MAX), false));
+        }
+        out
+    }
+
+    fn caster_by_key(&self, li: usize, key: u64) -> Option<&Caster> {
+        lookup_caster(&self.casters, &self.cones, li, key)
+    }
+
+    /// The triangles to draw for an object: a caster's own world mesh (so that its front caps
+    /// coincide exactly with its surface), otherwise the frame's mesh.
+    fn drawn_mesh<'a>(&'a self, obj: &'a scene::FrameObject) -> &'a geometry::Mesh {
+        match self.casters.get(&obj.id) {
+            Some(c) if obj.casts_shadow => c.caster.world_mesh(),
+            _ => &obj.mesh,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_sizes_match_the_wgsl_layouts() {
+        // WGSL sizes: FrameParams 64 + 5·16 + 2·16; MediumGpu 3·16 + 32 + 544.
+        assert_eq!(std::mem::size_of::<FrameUniform>(), 176);
+        assert_eq!(std::mem::size_of::<MediumGpu>(), 624);
+        assert_eq!(std::mem::size_of::<LightGpu>(), 32);
+        assert_eq!(std::mem::size_of::<MaterialGpu>(), 32);
+        assert_eq!(std::mem::size_of::<ObjectVertex>(), 32);
+        assert_eq!(std::mem::size_of::<FlipVertex>(), 32);
+    }
+
+    #[test]
+    fn order_key_is_the_cosine_seen_from_the_light() {
+        let s = DVec3::ZERO;
+        let o = DVec3::new(0.0, 0.0, 10.0);
+        assert!((order_key(s, o, DVec3::new(0.0, 0.0, 3.0)) - 1.0).abs() < 1e-15);
+        assert!(order_key(s, o, DVec3::new(3.0, 0.0, 0.0)).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,1397 @@
+//! The real-time renderer: the per-frame pipeline of ARCHITECTURE.md §5 for every light, in
+//! HDR float targets, with per-stage GPU timings.
+//!
+//! Stages (numbered as the paper's Table 1 and ARCHITECTURE.md §5):
+//! 1. **silhouettes** (CPU, `geometry`, cached per light and caster; CPU clock);
+//! 2. **shadow planes** (CPU: planes, caps, flip surfaces, paper order and meshing; CPU clock);
+//! 3. **scene** (GPU): depth pre-pass into a G-buffer (the visible point P and its distance along
+//!    the pixel's primary ray, the viewer-facing geometric normal, the material), ambient fog,
+//!    and per light the z-fail stencil shadow volumes (side quads and front caps with the depth
+//!    test, back caps at infinity without it, so the count is right with the camera inside a
+//!    volume and for background pixels), then Blinn–Phong where the stencil is 0, attenuated on
+//!    the light and view paths by the exact optical depth;
+//! 4. **Γ on lit surfaces** (GPU): where the stencil is 0, Γ(O→P) summed over the view ray's
+//!    media pieces (P at 10⁶(1 + |OS|) for background pixels);
+//! 5. **shadow planes** (GPU), in one of two [`ShadowMode`]s:
+//!    * `exact`: every flip-surface crossing in front of P is appended to a per-pixel linked
+//!      list (node pool + atomic counter); a resolve pass sorts each pixel's crossings and walks
+//!      the count from P's stencil state toward the camera, adding +Γ(O→X) where a lit segment
+//!      ends and −Γ(O→X) where one starts — exact in 3D, order-independent;
+//!    * `paper`: the surfaces drawn back to front in the paper's order with its stencil rule
+//!      (§5.1.5), Γ evaluated **per vertex** on the meshed planes and interpolated, additive
+//!      on front faces, subtractive on back faces (float target: nothing clamps).
+//!
+//! The radiance is crates/cpu's model (its crate documentation), so the GPU and the analytic
+//! CPU renderer agree per pixel; Γ is the WGSL φ-form Gauss–Legendre of `gamma.wgsl` with the
+//! exact optical depth through the media field at every node.
+//!
+//! The renderer does not assume headless: [`Renderer::encode`] records a frame into its HDR
+//! target and [`crate::ToneMapPass`] maps that to any surface; [`Renderer::render`] also reads
+//! the linear radiance back.
+
+use std::time::Instant;
+
+use scene::Frame;
+use wgpu::util::DeviceExt;
+
+use crate::frame_data::{
+    CpuStageTimes, FlipVertex, FrameError, FrameGeometry, GeometryCache, LightUniform, ObjectVertex,
+};
+use crate::gamma::GpuMethod;
+use crate::target::{BLEND_ADD, HdrFormat, HdrTarget, ReadbackError, read_buffer};
+use crate::{GpuContext, gamma};
+
+/// How the shadow planes of stage 5 are rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ShadowMode {
+    /// Per-pixel crossing lists, sorted and walked: exact (default).
+    #[default]
+    Exact,
+    /// The paper's back-to-front order and stencil rule, Γ per vertex.
+    Paper,
+}
+
+impl ShadowMode {
+    /// `exact` or `paper`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadowMode::Exact => "exact",
+            ShadowMode::Paper => "paper",
+        }
+    }
+
+    /// Parses `exact` or `paper`.
+    pub fn parse(name: &str) -> Result<ShadowMode, RenderError> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "exact" => Ok(ShadowMode::Exact),
+            "paper" => Ok(ShadowMode::Paper),
+            _ => Err(RenderError::UnknownShadowMode {
+                name: name.trim().to_string(),
+            }),
+        }
+    }
+}
+
+/// Options of a render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Stage-5 mode. Default [`ShadowMode::Exact`].
+    pub shadow_mode: ShadowMode,
+    /// Γ evaluator: [`GpuMethod::Gl16`] (default) or [`GpuMethod::Gl8`].
+    pub method: GpuMethod,
+    /// Crossing-list pool size in nodes per pixel (exact mode), default 8; the pool grows by
+    /// itself when a frame overflows it.
+    pub nodes_per_pixel: u32,
+    /// Radiance target format; default `None`: the best the adapter blends.
+    pub format: Option<HdrFormat>,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            shadow_mode: ShadowMode::Exact,
+            method: GpuMethod::Gl16,
+            nodes_per_pixel: 8,
+            format: None,
+        }
+    }
+}
+
+/// Why a render failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The frame holds something the GPU renderer cannot draw.
+    #[error(transparent)]
+    Frame(#[from] FrameError),
+    /// Reading results back failed.
+    #[error(transparent)]
+    Readback(#[from] ReadbackError),
+    /// `--shadow-mode` is neither `exact` nor `paper`.
+    #[error("unknown shadow mode '{name}' (expected exact or paper)")]
+    UnknownShadowMode {
+        /// The rejected name.
+        name: String,
+    },
+    /// The Taylor-4 evaluator is only offered by the batch evaluator.
+    #[error("the GPU renderer evaluates Γ with gl16 or gl8, not {method}")]
+    UnsupportedMethod {
+        /// The rejected method.
+        method: &'static str,
+    },
+    /// A zero-sized image.
+    #[error("image size {width}×{height} has a zero side")]
+    BadSize {
+        /// Width, pixels.
+        width: u32,
+        /// Height, pixels.
+        height: u32,
+    },
+}
+
+/// One timed stage of a frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageTime {
+    /// The paper's stage number (1–5).
+    pub stage: u32,
+    /// Its name.
+    pub name: &'static str,
+    /// Milliseconds.
+    pub ms: f64,
+    /// Which clock measured it: "cpu" or "gpu".
+    pub clock: &'static str,
+}
+
+/// What a frame did.
+#[derive(Clone, Debug, Default)]
+pub struct FrameStats {
+    /// Stage times (stages 1–2 on the CPU clock, 3–5 from GPU timestamps when the adapter
+    /// has them; otherwise stages 3–5 are absent).
+    pub stages: Vec<StageTime>,
+    /// Shadow planes over all lights.
+    pub shadow_planes: usize,
+    /// Crossing-list nodes written (exact mode).
+    pub list_nodes: u32,
+    /// Crossings dropped because the node pool was full (the frame was re-rendered with a
+    /// larger pool when this happened in [`Renderer::render`]).
+    pub list_overflow: u32,
+    /// Pixels with more crossings than the resolve holds (64).
+    pub pixel_overflow: u32,
+    /// Pixel walks whose count went negative (crossings and stencil disagreeing at P).
+    pub inconsistent_walks: u32,
+    /// Wall-clock time of the whole frame, CPU stages to GPU completion, milliseconds.
+    pub frame_ms: f64,
+}
+
+const STAGE_NAMES: [&str; 5] = [
+    "silhouettes",
+    "shadow planes",
+    "scene",
+    "lit surfaces",
+    "shadow-plane contributions",
+];
+
+/// Stencil state of the z-fail shadow-volume faces drawn with the depth test (side quads and
+/// front caps): back faces increment and front faces decrement where the depth test fails
+/// (the face is behind the visible point).
+const STENCIL_ZFAIL: wgpu::StencilState = wgpu::StencilState {
+    front: wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Always,
+        fail_op: wgpu::StencilOperation::Keep,
+        depth_fail_op: wgpu::StencilOperation::DecrementWrap,
+        pass_op: wgpu::StencilOperation::Keep,
+    },
+    back: wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Always,
+        fail_op: wgpu::StencilOperation::Keep,
+        depth_fail_op: wgpu::StencilOperation::IncrementWrap,
+        pass_op: wgpu::StencilOperation::Keep,
+    },
+    read_mask: 0xff,
+    write_mask: 0xff,
+};
+
+/// Stencil state of the back caps at infinity, drawn with depth compare `Always`: they lie
+/// behind every surface, so they always count as failing the depth test.
+const STENCIL_DARK_CAP: wgpu::StencilState = wgpu::StencilState {
+    front: wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Always,
+        fail_op: wgpu::StencilOperation::Keep,
+        depth_fail_op: wgpu::StencilOperation::Keep,
+        pass_op: wgpu::StencilOperation::DecrementWrap,
+    },
+    back: wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Always,
+        fail_op: wgpu::StencilOperation::Keep,
+        depth_fail_op: wgpu::StencilOperation::Keep,
+        pass_op: wgpu::StencilOperation::IncrementWrap,
+    },
+    read_mask: 0xff,
+    write_mask: 0xff,
+};
+
+/// Stencil test "count = 0" (lit), no writes: reference 0.
+const STENCIL_LIT: wgpu::StencilState = wgpu::StencilState {
+    front: wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Equal,
+        fail_op: wgpu::StencilOperation::Keep,
+        depth_fail_op: wgpu::StencilOperation::Keep,
+        pass_op: wgpu::StencilOperation::Keep,
+    },
+    back: wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Equal,
+        fail_op: wgpu::StencilOperation::Keep,
+        depth_fail_op: wgpu::StencilOperation::Keep,
+        pass_op: wgpu::StencilOperation::Keep,
+    },
+    read_mask: 0xff,
+    write_mask: 0,
+};
+
+/// The paper's stencil rule (§5.1.5), reference 1, drawn back to front: a front-facing plane
+/// (entering shadow away from the camera) contributes where the count behind it is 1 and then
+/// decrements; a back-facing plane contributes where the count is 0 (1 > 0, `Greater`) and
+/// then increments; both update the stencil whether or not their test passed, and neither
+/// where the depth test fails (behind the visible point).
+const STENCIL_PAPER: wgpu::StencilState = wgpu::StencilState {
+    front: wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Equal,
+        fail_op: wgpu::StencilOperation::DecrementWrap,
+        depth_fail_op: wgpu::StencilOperation::Keep,
+        pass_op: wgpu::StencilOperation::DecrementWrap,
+    },
+    back: wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Greater,
+        fail_op: wgpu::StencilOperation::IncrementWrap,
+        depth_fail_op: wgpu::StencilOperation::Keep,
+        pass_op: wgpu::StencilOperation::IncrementWrap,
+    },
+    read_mask: 0xff,
+    write_mask: 0xff,
+};
+
+/// Reversed-Z (depth = near / distance, 0 at infinity): "in front of" is `Greater`, strictly, so
+/// a caster's front cap, which rasterizes to exactly its surface's depth, counts as behind it.
+const DEPTH_IN_FRONT: wgpu::CompareFunction = wgpu::CompareFunction::Greater;
+
+/// Largest number of timestamp queries per frame (2 per timed pass).
+const MAX_QUERIES: u32 = 4096;
+
+/// The complete WGSL of the renderer's scene module.
+pub fn scene_wgsl() -> String {
+    let mut s = gamma::library_wgsl();
+    s.push('\n');
+    s.push_str(include_str!("world.wgsl"));
+    s.push('\n');
+    s.push_str(include_str!("passes.wgsl"));
+    s
+}
+
+/// The complete WGSL of the exact-mode module.
+pub fn exact_wgsl() -> String {
+    let mut s = scene_wgsl();
+    s.push('\n');
+    s.push_str(include_str!("planes_exact.wgsl"));
+    s
+}
+
+/// The complete WGSL of the paper-mode module.
+pub fn paper_wgsl() -> String {
+    let mut s = scene_wgsl();
+    s.push('\n');
+    s.push_str(include_str!("planes_paper.wgsl"));
+    s
+}
+
+/// Size-dependent GPU resources.
+/// (Some fields only keep their GPU resources alive for the bind groups and views.)
+struct Targets {
+    width: u32,
+    height: u32,
+    hdr: HdrTarget,
+    gbuffer_position: wgpu::Texture,
+    gbuffer_normal: wgpu::Texture,
+    _depth_stencil: wgpu::Texture,
+    depth_view: wgpu::TextureView,
+    _stencil_view: wgpu::TextureView,
+    heads: wgpu::Buffer,
+    _nodes: wgpu::Buffer,
+    counters: wgpu::Buffer,
+    capacity: u32,
+    gbuffer_group: wgpu::BindGroup,
+    append_group: wgpu::BindGroup,
+    resolve_group: wgpu::BindGroup,
+}
+
+/// The renderer: pipelines and layouts, caches, and the targets of the last size.
+pub struct Renderer {
+    world_layout: wgpu::BindGroupLayout,
+    gbuffer_layout: wgpu::BindGroupLayout,
+    append_layout: wgpu::BindGroupLayout,
+    resolve_layout: wgpu::BindGroupLayout,
+    prepass: wgpu::RenderPipeline,
+    fog: wgpu::RenderPipeline,
+    volume: wgpu::RenderPipeline,
+    dark_cap: wgpu::RenderPipeline,
+    surface_light: wgpu::RenderPipeline,
+    lit_gamma: wgpu::RenderPipeline,
+    append: wgpu::RenderPipeline,
+    resolve: wgpu::RenderPipeline,
+    paper: wgpu::RenderPipeline,
+    depth_format: wgpu::TextureFormat,
+    hdr_format: HdrFormat,
+    targets: Option<Targets>,
+    cache: GeometryCache,
+    queries: Option<(wgpu::QuerySet, wgpu::Buffer, wgpu::Buffer)>,
+    timestamp_period: f32,
+    nodes_per_pixel: u32,
+}
+
+fn uniform_entry(binding: u32, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: if read_only {
+            wgpu::ShaderStages::VERTEX_FRAGMENT
+        } else {
+            wgpu::ShaderStages::FRAGMENT
+        },
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type,
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+struct PipelineDesc<'a> {
+    label: &'a str,
+    module: &'a wgpu::ShaderModule,
+    vs: &'a str,
+    fs: Option<&'a str>,
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    targets: &'a [Option<wgpu::ColorTargetState>],
+    depth_compare: wgpu::CompareFunction,
+    depth_write: bool,
+    stencil: wgpu::StencilState,
+    layouts: &'a [&'a wgpu::BindGroupLayout],
+}
+
+impl Renderer {
+    /// Compiles every pipeline on `context`.
+    pub fn new(context: &GpuContext) -> Renderer {
+        let device = &context.device;
+        let world_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("world bind group layout"),
+            entries: &[
+                uniform_entry(0, false),
+                storage_entry(1, true),
+                storage_entry(2, true),
+                storage_entry(3, true),
+                uniform_entry(4, true),
+            ],
+        });
+        let float = wgpu::TextureSampleType::Float { filterable: false };
+        let gbuffer_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("gbuffer bind group layout"),
+            entries: &[texture_entry(0, float), texture_entry(1, float)],
+        });
+        let append_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("crossing lists (append) bind group layout"),
+            entries: &[
+                storage_entry(0, false),
+                storage_entry(1, false),
+                storage_entry(2, false),
+                texture_entry(4, wgpu::TextureSampleType::Depth),
+            ],
+        });
+        let resolve_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("crossing lists (resolve) bind group layout"),
+            entries: &[
+                storage_entry(0, false),
+                storage_entry(1, false),
+                storage_entry(2, false),
+                texture_entry(3, wgpu::TextureSampleType::Uint),
+            ],
+        });
+        let depth_format = if device
+            .features()
+            .contains(wgpu::Features::DEPTH32FLOAT_STENCIL8)
+        {
+            wgpu::TextureFormat::Depth32FloatStencil8
+        } else {
+            wgpu::TextureFormat::Depth24PlusStencil8
+        };
+        let hdr_format = HdrFormat::best(context);
+        let scene_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene passes (passes.wgsl)"),
+            source: wgpu::ShaderSource::Wgsl(scene_wgsl().into()),
+        });
+        let exact_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("exact shadow planes (planes_exact.wgsl)"),
+            source: wgpu::ShaderSource::Wgsl(exact_wgsl().into()),
+        });
+        let paper_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("paper shadow planes (planes_paper.wgsl)"),
+            source: wgpu::ShaderSource::Wgsl(paper_wgsl().into()),
+        });
+        let object_attributes =
+            wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x3, 2 => Uint32];
+        let object_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<ObjectVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &object_attributes,
+        })];
+        let position_attributes = wgpu::vertex_attr_array![0 => Float32x4];
+        let position_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: 16,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &position_attributes,
+        })];
+        let flip_attributes = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
+        let flip_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<FlipVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &flip_attributes,
+        })];
+        let hdr = hdr_format.texture_format();
+        let replace = [Some(wgpu::ColorTargetState {
+            format: hdr,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let add = [Some(wgpu::ColorTargetState {
+            format: hdr,
+            blend: Some(BLEND_ADD),
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let gbuffer_targets = [
+            Some(wgpu::ColorTargetState {
+                format: wgpu::TextureFormat::Rgba32Float,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            }),
+            Some(wgpu::ColorTargetState {
+                format: wgpu::TextureFormat::Rgba32Float,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            }),
+        ];
+        let none = wgpu::StencilState::default();
+        let make = |d: PipelineDesc<'_>| -> wgpu::RenderPipeline {
+            let layouts: Vec<Option<&wgpu::BindGroupLayout>> =
+                d.layouts.iter().map(|l| Some(*l)).collect();
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(d.label),
+                bind_group_layouts: &layouts,
+                immediate_size: 0,
+            });
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(d.label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: d.module,
+                    entry_point: Some(d.vs),
+                    compilation_options: Default::default(),
+                    buffers: d.buffers,
+                },
+                fragment: d.fs.map(|fs| wgpu::FragmentState {
+                    module: d.module,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: d.targets,
+                }),
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: depth_format,
+                    depth_write_enabled: Some(d.depth_write),
+                    depth_compare: Some(d.depth_compare),
+                    stencil: d.stencil,
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let prepass = make(PipelineDesc {
+            label: "depth pre-pass / gbuffer",
+            module: &scene_module,
+            vs: "vs_object",
+            fs: Some("fs_gbuffer"),
+            buffers: &object_buffers,
+            targets: &gbuffer_targets,
+            depth_compare: DEPTH_IN_FRONT,
+            depth_write: true,
+            stencil: none.clone(),
+            layouts: &[&world_layout],
+        });
+        let fog = make(PipelineDesc {
+            label: "ambient fog",
+            module: &scene_module,
+            vs: "vs_fullscreen",
+            fs: Some("fs_fog"),
+            buffers: &[],
+            targets: &replace,
+            depth_compare: wgpu::CompareFunction::Always,
+            depth_write: false,
+            stencil: none.clone(),
+            layouts: &[&world_layout, &gbuffer_layout],
+        });
+        let volume = make(PipelineDesc {
+            label: "shadow volume z-fail (sides, front caps)",
+            module: &scene_module,
+            vs: "vs_volume",
+            fs: None,
+            buffers: &position_buffers,
+            targets: &[],
+            depth_compare: DEPTH_IN_FRONT,
+            depth_write: false,
+            stencil: STENCIL_ZFAIL,
+            layouts: &[&world_layout],
+        });
+        let dark_cap = make(PipelineDesc {
+            label: "shadow volume back caps at infinity",
+            module: &scene_module,
+            vs: "vs_volume",
+            fs: None,
+            buffers: &position_buffers,
+            targets: &[],
+            depth_compare: wgpu::CompareFunction::Always,
+            depth_write: false,
+            stencil: STENCIL_DARK_CAP,
+            layouts: &[&world_layout],
+        });
+        let surface_light = make(PipelineDesc {
+            label: "blinn-phong on lit surfaces",
+            module: &scene_module,
+            vs: "vs_fullscreen",
+            fs: Some("fs_surface_light"),
+            buffers: &[],
+            targets: &add,
+            depth_compare: wgpu::CompareFunction::Always,
+            depth_write: false,
+            stencil: STENCIL_LIT,
+            layouts: &[&world_layout, &gbuffer_layout],
+        });
+        let lit_gamma = make(PipelineDesc {
+            label: "gamma on lit surfaces",
+            module: &scene_module,
+            vs: "vs_fullscreen",
+            fs: Some("fs_lit_gamma"),
+            buffers: &[],
+            targets: &add,
+            depth_compare: wgpu::CompareFunction::Always,
+            depth_write: false,
+            stencil: STENCIL_LIT,
+            layouts: &[&world_layout, &gbuffer_layout],
+        });
+        let append = make(PipelineDesc {
+            label: "exact: append crossings",
+            module: &exact_module,
+            vs: "vs_flip",
+            fs: Some("fs_append"),
+            buffers: &flip_buffers,
+            targets: &[],
+            depth_compare: wgpu::CompareFunction::Always,
+            depth_write: false,
+            stencil: none.clone(),
+            layouts: &[&world_layout, &gbuffer_layout, &append_layout],
+        });
+        // The resolve runs without a depth attachment (it samples the stencil), so it gets
+        // its own pipeline without depth state.
+        let resolve = {
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("exact: resolve"),
+                bind_group_layouts: &[
+                    Some(&world_layout),
+                    Some(&gbuffer_layout),
+                    Some(&resolve_layout),
+                ],
+                immediate_size: 0,
+            });
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("exact: resolve"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &exact_module,
+                    entry_point: Some("vs_fullscreen"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &exact_module,
+                    entry_point: Some("fs_resolve"),
+                    compilation_options: Default::default(),
+                    targets: &add,
+                }),
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let paper = make(PipelineDesc {
+            label: "paper: sorted shadow planes",
+            module: &paper_module,
+            vs: "vs_paper",
+            fs: Some("fs_paper"),
+            buffers: &position_buffers,
+            targets: &add,
+            depth_compare: DEPTH_IN_FRONT,
+            depth_write: false,
+            stencil: STENCIL_PAPER,
+            layouts: &[&world_layout],
+        });
+        let queries = context.timestamps.then(|| {
+            let set = device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("stage timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: MAX_QUERIES,
+            });
+            let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamp resolve buffer"),
+                size: u64::from(MAX_QUERIES) * 8,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let staging = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamp staging buffer"),
+                size: u64::from(MAX_QUERIES) * 8,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            (set, resolve, staging)
+        });
+        Renderer {
+            world_layout,
+            gbuffer_layout,
+            append_layout,
+            resolve_layout,
+            prepass,
+            fog,
+            volume,
+            dark_cap,
+            surface_light,
+            lit_gamma,
+            append,
+            resolve,
+            paper,
+            depth_format,
+            hdr_format,
+            targets: None,
+            cache: GeometryCache::default(),
+            queries,
+            timestamp_period: context.queue.get_timestamp_period(),
+            nodes_per_pixel: 0,
+        }
+    }
+
+    /// Notes about things the renderer could not draw (casters it could not use).
+    pub fn notes(&self) -> &[String] {
+        &self.cache.notes
+    }
+
+    /// The HDR target of the last frame (for a tone-map pass to a window surface).
+    pub fn hdr_target(&self) -> Option<&HdrTarget> {
+        self.targets.as_ref().map(|t| &t.hdr)
+    }
+
+    fn ensure_targets(
+        &mut self,
+        context: &GpuContext,
+        width: u32,
+        height: u32,
+        format: HdrFormat,
+        nodes_per_pixel: u32,
+    ) {
+        let fits = self.targets.as_ref().is_some_and(|t| {
+            t.width == width
+                && t.height == height
+                && t.hdr.format == format
+                && self.nodes_per_pixel >= nodes_per_pixel
+        });
+        if fits {
+            return;
+        }
+        let device = &context.device;
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label: &str, format: wgpu::TextureFormat| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        let hdr = HdrTarget::new(context, width, height, format);
+        let gbuffer_position = texture(
+            "gbuffer position+distance",
+            wgpu::TextureFormat::Rgba32Float,
+        );
+        let gbuffer_normal = texture("gbuffer normal+material", wgpu::TextureFormat::Rgba32Float);
+        let depth_stencil = texture("depth-stencil", self.depth_format);
+        let depth_view = depth_stencil.create_view(&Default::default());
+        let stencil_view = depth_stencil.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("stencil view"),
+            aspect: wgpu::TextureAspect::StencilOnly,
+            ..Default::default()
+        });
+        let pixels = u64::from(width) * u64::from(height);
+        let limit = context.device.limits().max_storage_buffer_binding_size / 8;
+        let capacity = (pixels * u64::from(nodes_per_pixel.max(1))).min(limit) as u32;
+        let heads = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("crossing-list heads"),
+            size: pixels * 4,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let nodes = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("crossing-list nodes"),
+            size: u64::from(capacity.max(1)) * 8,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let counters = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("crossing-list counters"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let gp_view = gbuffer_position.create_view(&Default::default());
+        let gn_view = gbuffer_normal.create_view(&Default::default());
+        let gbuffer_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("gbuffer bind group"),
+            layout: &self.gbuffer_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&gp_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&gn_view),
+                },
+            ],
+        });
+        let list_entries = [
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: heads.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: nodes.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: counters.as_entire_binding(),
+            },
+        ];
+        let depth_only = depth_stencil.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("depth-only view"),
+            aspect: wgpu::TextureAspect::DepthOnly,
+            ..Default::default()
+        });
+        let mut append_entries = list_entries.to_vec();
+        append_entries.push(wgpu::BindGroupEntry {
+            binding: 4,
+            resource: wgpu::BindingResource::TextureView(&depth_only),
+        });
+        let append_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("crossing lists (append) bind group"),
+            layout: &self.append_layout,
+            entries: &append_entries,
+        });
+        let mut resolve_entries = list_entries.to_vec();
+        resolve_entries.push(wgpu::BindGroupEntry {
+            binding: 3,
+            resource: wgpu::BindingResource::TextureView(&stencil_view),
+        });
+        let resolve_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("crossing lists (resolve) bind group"),
+            layout: &self.resolve_layout,
+            entries: &resolve_entries,
+        });
+        self.nodes_per_pixel = nodes_per_pixel;
+        self.targets = Some(Targets {
+            width,
+            height,
+            hdr,
+            gbuffer_position,
+            gbuffer_normal,
+            _depth_stencil: depth_stencil,
+            depth_view,
+            _stencil_view: stencil_view,
+            heads,
+            _nodes: nodes,
+            counters,
+            capacity,
+            gbuffer_group,
+            append_group,
+            resolve_group,
+        });
+    }
+
+    /// Renders `frame` at `width` × `height` and reads the linear RGB radiance back (row 0 at
+    /// the top). In exact mode a frame whose crossing lists overflowed is rendered again with
+    /// a larger pool, up to the adapter's buffer limit.
+    pub fn render(
+        &mut self,
+        context: &GpuContext,
+        frame: &Frame,
+        width: u32,
+        height: u32,
+        options: &RenderOptions,
+    ) -> Result<(Vec<[f32; 3]>, FrameStats), RenderError> {
+        let mut opts = *options;
+        loop {
+            let stats = self.render_frame(context, frame, width, height, &opts)?;
+            let grow = stats.list_overflow > 0
+                && self.targets.as_ref().is_some_and(|t| {
+                    u64::from(t.capacity) * 8
+                        < context.device.limits().max_storage_buffer_binding_size / 2
+                });
+            if grow {
+                opts.nodes_per_pixel = opts.nodes_per_pixel.max(self.nodes_per_pixel) * 2;
+                continue;
+            }
+            let hdr = &self
+                .targets
+                .as_ref()
+                .expect("targets exist after a frame")
+                .hdr;
+            return Ok((hdr.read_rgb(context)?, stats));
+        }
+    }
+
+    /// Renders one frame into the renderer's HDR target and waits for it (for benchmarks and
+    /// windows; read the target with [`Renderer::hdr_target`]).
+    pub fn render_frame(
+        &mut self,
+        context: &GpuContext,
+        frame: &Frame,
+        width: u32,
+        height: u32,
+        options: &RenderOptions,
+    ) -> Result<FrameStats, RenderError> {
+        let start = Instant::now();
+        if width == 0 || height == 0 {
+            return Err(RenderError::BadSize { width, height });
+        }
+        let nodes = match options.method {
+            GpuMethod::Gl16 => 16,
+            GpuMethod::Gl8 => 8,
+            GpuMethod::Taylor4 => {
+                return Err(RenderError::UnsupportedMethod { method: "taylor4" });
+            }
+        };
+        let format = options.format.unwrap_or(self.hdr_format);
+        self.ensure_targets(context, width, height, format, options.nodes_per_pixel);
+        let geometry = FrameGeometry::build(frame, width, height, nodes, &mut self.cache)?;
+        let mut stats = FrameStats {
+            shadow_planes: geometry.per_light.iter().map(|l| l.planes).sum(),
+            ..Default::default()
+        };
+        let timestamps = self.encode_and_submit(context, &geometry, options.shadow_mode)?;
+        let counters = self.read_counters(context)?;
+        stats.list_nodes = counters[0];
+        stats.list_overflow = counters[1];
+        stats.pixel_overflow = counters[2];
+        stats.inconsistent_walks = counters[3];
+        stats.stages = stage_times(geometry.cpu, timestamps);
+        stats.frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(stats)
+    }
+
+    fn read_counters(&self, context: &GpuContext) -> Result<[u32; 4], RenderError> {
+        let t = self.targets.as_ref().expect("targets exist");
+        let staging = context.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counter staging"),
+            size: 16,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = context
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("counter readback"),
+            });
+        encoder.copy_buffer_to_buffer(&t.counters, 0, &staging, 0, 16);
+        context.queue.submit([encoder.finish()]);
+        let bytes = read_buffer(context, &staging)?;
+        let v: &[u32] = bytemuck::cast_slice(&bytes);
+        Ok([v[0], v[1], v[2], v[3]])
+    }
+
+    /// Records and submits the GPU work of a frame; returns (stage, ms) per timed pass.
+    fn encode_and_submit(
+        &self,
+        context: &GpuContext,
+        g: &FrameGeometry,
+        mode: ShadowMode,
+    ) -> Result<Vec<(u32, f64)>, RenderError> {
+        let device = &context.device;
+        let t = self.targets.as_ref().expect("targets exist");
+        let mut frame_uniform = g.frame;
+        frame_uniform.lists = [t.capacity, 64, 0, 0];
+        let frame_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("frame uniform"),
+            contents: bytemuck::bytes_of(&frame_uniform),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let storage = |label: &str, bytes: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: if bytes.is_empty() { &[0u8; 64] } else { bytes },
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+        };
+        let media = storage("media", bytemuck::cast_slice(&g.media));
+        let lights = storage("lights", bytemuck::cast_slice(&g.lights));
+        let materials = storage("materials", bytemuck::cast_slice(&g.materials));
+        let light_count = g.lights.len().max(1);
+        let mut light_bytes = vec![0u8; 256 * light_count];
+        for i in 0..light_count {
+            let u = LightUniform {
+                index: i as u32,
+                _pad: [0; 3],
+            };
+            light_bytes[256 * i..256 * i + 16].copy_from_slice(bytemuck::bytes_of(&u));
+        }
+        let light_params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("per-light uniforms"),
+            contents: &light_bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let world_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("world bind group"),
+            layout: &self.world_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: media.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: lights.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: materials.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &light_params,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(16),
+                    }),
+                },
+            ],
+        });
+        let vertex_buffer = |label: &str, bytes: &[u8]| {
+            (!bytes.is_empty()).then(|| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: bytes,
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+            })
+        };
+        let objects = vertex_buffer("object vertices", bytemuck::cast_slice(&g.objects));
+        let per_light: Vec<_> = g
+            .per_light
+            .iter()
+            .map(|l| {
+                (
+                    vertex_buffer("shadow volume", bytemuck::cast_slice(&l.volume)),
+                    vertex_buffer("dark caps", bytemuck::cast_slice(&l.dark_caps)),
+                    vertex_buffer("flip surfaces", bytemuck::cast_slice(&l.flips)),
+                    vertex_buffer("paper planes", bytemuck::cast_slice(&l.paper)),
+                )
+            })
+            .collect();
+
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame encoder"),
+        });
+        encoder.clear_buffer(&t.counters, 0, None);
+        let mut timer = PassTimer::new(self.queries.as_ref().map(|q| &q.0));
+        let hdr_view = &t.hdr.view;
+        let gp_view = t.gbuffer_position.create_view(&Default::default());
+        let gn_view = t.gbuffer_normal.create_view(&Default::default());
+
+        // Stage 3: depth pre-pass into the G-buffer.
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("depth pre-pass"),
+                color_attachments: &[
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &gp_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color {
+                                r: 0.0,
+                                g: 0.0,
+                                b: 0.0,
+                                a: -1.0,
+                            }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    }),
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &gn_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    }),
+                ],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &t.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(0.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                }),
+                timestamp_writes: timer.next(3).as_ref().map(|w| w.writes()),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if let Some(buffer) = &objects {
+                pass.set_pipeline(&self.prepass);
+                pass.set_bind_group(0, &world_group, &[0]);
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(0..g.objects.len() as u32, 0..1);
+            }
+        }
+
+        // Stage 3: ambient fog (clears the radiance target).
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ambient fog"),
+                color_attachments: &[Some(color_attachment(
+                    hdr_view,
+                    wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                ))],
+                depth_stencil_attachment: Some(read_only_depth(&t.depth_view)),
+                timestamp_writes: timer.next(3).as_ref().map(|w| w.writes()),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.fog);
+            pass.set_bind_group(0, &world_group, &[0]);
+            pass.set_bind_group(1, &t.gbuffer_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+
+        for (li, (volume, dark_caps, flips, paper)) in per_light.iter().enumerate() {
+            let offset = [(256 * li) as u32];
+            let lg = &g.per_light[li];
+            // Stage 3: stencil shadow volumes (z-fail).
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("shadow volumes"),
+                    color_attachments: &[],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &t.depth_view,
+                        depth_ops: None,
+                        stencil_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                    }),
+                    timestamp_writes: timer.next(3).as_ref().map(|w| w.writes()),
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_bind_group(0, &world_group, &offset);
+                if let Some(buffer) = volume {
+                    pass.set_pipeline(&self.volume);
+                    pass.set_vertex_buffer(0, buffer.slice(..));
+                    pass.draw(0..lg.volume.len() as u32, 0..1);
+                }
+                if let Some(buffer) = dark_caps {
+                    pass.set_pipeline(&self.dark_cap);
+                    pass.set_vertex_buffer(0, buffer.slice(..));
+                    pass.draw(0..lg.dark_caps.len() as u32, 0..1);
+                }
+            }
+            // Stage 3: Blinn–Phong where lit.
+            self.fullscreen_lit_pass(
+                &mut encoder,
+                &mut timer,
+                3,
+                "blinn-phong",
+                &self.surface_light,
+                hdr_view,
+                t,
+                &world_group,
+                &offset,
+            );
+            // Stage 4: Γ(O→P) where lit.
+            self.fullscreen_lit_pass(
+                &mut encoder,
+                &mut timer,
+                4,
+                "gamma on lit surfaces",
+                &self.lit_gamma,
+                hdr_view,
+                t,
+                &world_group,
+                &offset,
+            );
+            // Stage 5: shadow planes.
+            match mode {
+                ShadowMode::Exact => {
+                    encoder.clear_buffer(&t.heads, 0, None);
+                    {
+                        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                            label: Some("exact: append crossings"),
+                            color_attachments: &[],
+                            depth_stencil_attachment: Some(read_only_depth(&t.depth_view)),
+                            timestamp_writes: timer.next(5).as_ref().map(|w| w.writes()),
+                            occlusion_query_set: None,
+                            multiview_mask: None,
+                        });
+                        if let Some(buffer) = flips {
+                            pass.set_pipeline(&self.append);
+                            pass.set_bind_group(0, &world_group, &offset);
+                            pass.set_bind_group(1, &t.gbuffer_group, &[]);
+                            pass.set_bind_group(2, &t.append_group, &[]);
+                            pass.set_vertex_buffer(0, buffer.slice(..));
+                            pass.draw(0..lg.flips.len() as u32, 0..1);
+                        }
+                    }
+                    {
+                        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                            label: Some("exact: resolve"),
+                            color_attachments: &[Some(color_attachment(
+                                hdr_view,
+                                wgpu::LoadOp::Load,
+                            ))],
+                            depth_stencil_attachment: None,
+                            timestamp_writes: timer.next(5).as_ref().map(|w| w.writes()),
+                            occlusion_query_set: None,
+                            multiview_mask: None,
+                        });
+                        if flips.is_some() {
+                            pass.set_pipeline(&self.resolve);
+                            pass.set_bind_group(0, &world_group, &offset);
+                            pass.set_bind_group(1, &t.gbuffer_group, &[]);
+                            pass.set_bind_group(2, &t.resolve_group, &[]);
+                            pass.draw(0..3, 0..1);
+                        }
+                    }
+                }
+                ShadowMode::Paper => {
+                    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("paper: sorted shadow planes"),
+                        color_attachments: &[Some(color_attachment(hdr_view, wgpu::LoadOp::Load))],
+                        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                            view: &t.depth_view,
+                            depth_ops: None,
+                            stencil_ops: Some(wgpu::Operations {
+                                load: wgpu::LoadOp::Load,
+                                store: wgpu::StoreOp::Store,
+                            }),
+                        }),
+                        timestamp_writes: timer.next(5).as_ref().map(|w| w.writes()),
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    });
+                    if let Some(buffer) = paper {
+                        pass.set_pipeline(&self.paper);
+                        pass.set_bind_group(0, &world_group, &offset);
+                        pass.set_stencil_reference(1);
+                        pass.set_vertex_buffer(0, buffer.slice(..));
+                        pass.draw(0..lg.paper.len() as u32, 0..1);
+                    }
+                }
+            }
+        }
+        let used = timer.used();
+        if let (Some((set, resolve, staging)), true) = (&self.queries, used > 0) {
+            encoder.resolve_query_set(set, 0..used, resolve, 0);
+            encoder.copy_buffer_to_buffer(resolve, 0, staging, 0, u64::from(used) * 8);
+        }
+        context.queue.submit([encoder.finish()]);
+        let mut out = Vec::new();
+        if let (Some((_, _, staging)), true) = (&self.queries, used > 0) {
+            let bytes = read_buffer(context, staging)?;
+            let ticks: &[u64] = bytemuck::cast_slice(&bytes);
+            for (i, stage) in timer.stages.iter().enumerate() {
+                let (a, b) = (ticks[2 * i], ticks[2 * i + 1]);
+                let ns = b.saturating_sub(a) as f64 * f64::from(self.timestamp_period);
+                out.push((*stage, ns * 1e-6));
+            }
+        } else {
+            context.wait_idle();
+        }
+        Ok(out)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn fullscreen_lit_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut PassTimer<'_>,
+        stage: u32,
+        label: &str,
+        pipeline: &wgpu::RenderPipeline,
+        hdr_view: &wgpu::TextureView,
+        t: &Targets,
+        world_group: &wgpu::BindGroup,
+        offset: &[u32],
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(label),
+            color_attachments: &[Some(color_attachment(hdr_view, wgpu::LoadOp::Load))],
+            depth_stencil_attachment: Some(read_only_depth(&t.depth_view)),
+            timestamp_writes: timer.next(stage).as_ref().map(|w| w.writes()),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, world_group, offset);
+        pass.set_bind_group(1, &t.gbuffer_group, &[]);
+        pass.set_stencil_reference(0);
+        pass.draw(0..3, 0..1);
+    }
+}
+
+fn color_attachment<'a>(
+    view: &'a wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> wgpu::RenderPassColorAttachment<'a> {
+    wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        },
+    }
+}
+
+fn read_only_depth(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+    wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: None,
+        stencil_ops: None,
+    }
+}
+
+/// Hands out timestamp-query pairs, one per timed pass, and remembers each pass's stage.
+struct PassTimer<'a> {
+    set: Option<&'a wgpu::QuerySet>,
+    stages: Vec<u32>,
+}
+
+struct PassWrites<'a> {
+    set: &'a wgpu::QuerySet,
+    index: u32,
+}
+
+impl<'a> PassWrites<'a> {
+    fn writes(&self) -> wgpu::RenderPassTimestampWrites<'a> {
+        wgpu::RenderPassTimestampWrites {
+            query_set: self.set,
+            beginning_of_pass_write_index: Some(self.index),
+            end_of_pass_write_index: Some(self.index + 1),
+        }
+    }
+}
+
+impl<'a> PassTimer<'a> {
+    fn new(set: Option<&'a wgpu::QuerySet>) -> Self {
+        PassTimer {
+            set,
+            stages: Vec::new(),
+        }
+    }
+
+    fn next(&mut self, stage: u32) -> Option<PassWrites<'a>> {
+        let set = self.set?;
+        let index = 2 * self.stages.len() as u32;
+        if index + 2 > MAX_QUERIES {
+            return None;
+        }
+        self.stages.push(stage);
+        Some(PassWrites { set, index })
+    }
+
+    fn used(&self) -> u32 {
+        2 * self.stages.len() as u32
+    }
+}
+
+/// Stage times of a frame: CPU stages 1–2, then the GPU passes summed per stage.
+fn stage_times(cpu: CpuStageTimes, gpu: Vec<(u32, f64)>) -> Vec<StageTime> {
+    let mut out = vec![
+        StageTime {
+            stage: 1,
+            name: STAGE_NAMES[0],
+            ms: cpu.silhouettes * 1e3,
+            clock: "cpu",
+        },
+        StageTime {
+            stage: 2,
+            name: STAGE_NAMES[1],
+            ms: cpu.planes * 1e3,
+            clock: "cpu",
+        },
+    ];
+    if !gpu.is_empty() {
+        for stage in 3..=5u32 {
+            let ms = gpu
+                .iter()
+                .filter(|(s, _)| *s == stage)
+                .map(|(_, ms)| ms)
+                .sum();
+            out.push(StageTime {
+                stage,
+                name: STAGE_NAMES[stage as usize - 1],
+                ms,
+                clock: "gpu",
+            });
+        }
+    }
+    out
+}

@@ -1,0 +1,369 @@
+// The frame as every renderer pass sees it: camera, lights, media, materials, and the pieces of
+// the radiance model of crates/cpu (its crate documentation), mirrored in f32:
+//
+//   L = L_surface(P) T(O, P)
+//     + Σ_lights Σ_pieces σs I ∫_piece p(cos α) V_S(X) T(S, X) T(O, X) / r(X)² dx
+//     + Σ_pieces A T(O, X(x_a)) (1 − e^{−kt (x_b − x_a)})
+//
+// Media rule: a point belongs to the first listed bounded medium containing it, otherwise to
+// the global medium (slot 0 of `media`, when `has_global`). T = e^{−τ} with τ the exact optical
+// depth through this piecewise-constant field, per RGB channel, for view and light paths.
+//
+// Compiled after the scatter constant prelude and gamma.wgsl.
+
+const MAX_MEDIA: u32 = 9u;        // slot 0 = global medium, 1..8 = bounded media
+const MAX_BREAKS: u32 = 18u;      // 2 per bounded medium + the two ends
+const FAR_FACTOR: f32 = 1.0e6;    // background rays end at 1e6 (1 + |OS|) (crates/cpu analytic)
+const INFINITE_LENGTH: f32 = 1.0e30;
+
+// Rust twin: `FrameUniform` in frame_data.rs.
+struct FrameParams {
+    clip_from_world: mat4x4<f32>,
+    // camera position O (xyz), tan(fov_y / 2) (w)
+    camera: vec4<f32>,
+    // camera right (xyz), aspect W/H (w)
+    right: vec4<f32>,
+    // camera up (xyz), image width in pixels (w)
+    up: vec4<f32>,
+    // camera forward (xyz), image height in pixels (w)
+    forward: vec4<f32>,
+    // number of lights, number of media slots used (global + bounded), has_global (0/1),
+    // Gauss–Legendre nodes (8 or 16)
+    counts: vec4<u32>,
+    // capacity of the crossing-list pool (nodes), max crossings per pixel, 0, 0
+    lists: vec4<u32>,
+}
+
+// Rust twin: `MediumGpu` in frame_data.rs.
+struct MediumGpu {
+    kt: vec4<f32>,
+    sigma_s: vec4<f32>,
+    ambient: vec4<f32>,
+    phase: PhaseParams,
+    shape: Shape,
+}
+
+// Rust twin: `LightGpu` in frame_data.rs.
+struct LightGpu {
+    // position S (xyz), 1
+    position: vec4<f32>,
+    // RGB intensity I, W/sr (xyz), 0
+    intensity: vec4<f32>,
+}
+
+// Rust twin: `MaterialGpu` in frame_data.rs.
+struct MaterialGpu {
+    // diffuse kd (rgb), shininess n (w)
+    diffuse: vec4<f32>,
+    // specular ks (rgb), 0
+    specular: vec4<f32>,
+}
+
+// Rust twin: `LightUniform` in frame_data.rs (one per light, at a dynamic offset).
+struct LightParams {
+    index: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> frame: FrameParams;
+@group(0) @binding(1) var<storage, read> media: array<MediumGpu>;
+@group(0) @binding(2) var<storage, read> lights: array<LightGpu>;
+@group(0) @binding(3) var<storage, read> materials: array<MaterialGpu>;
+@group(0) @binding(4) var<uniform> light_params: LightParams;
+
+// The primary ray of the pixel whose centre is at framebuffer position `pixel` (x right, y
+// down): scene::Camera::ray_through, ω = normalize(ndc_x a W/H right + ndc_y a up + forward).
+fn primary_dir(pixel: vec2<f32>) -> vec3<f32> {
+    let ndc_x = 2.0 * pixel.x / frame.up.w - 1.0;
+    let ndc_y = 1.0 - 2.0 * pixel.y / frame.forward.w;
+    let a = frame.camera.w;
+    return normalize(ndc_x * a * frame.right.w * frame.right.xyz + ndc_y * a * frame.up.xyz
+        + frame.forward.xyz);
+}
+
+fn camera_pos() -> vec3<f32> {
+    return frame.camera.xyz;
+}
+
+// 1 − e^{x} computed as −expm1(x) without cancellation for small |x|.
+fn one_minus_exp(x: vec3<f32>) -> vec3<f32> {
+    var out: vec3<f32>;
+    for (var c = 0; c < 3; c++) {
+        let v = x[c];
+        if abs(v) < 1.0e-2 {
+            out[c] = -(v * (1.0 + v * (0.5 + v * (1.0 / 6.0 + v * (1.0 / 24.0)))));
+        } else {
+            out[c] = 1.0 - exp(v);
+        }
+    }
+    return out;
+}
+
+fn shape_contains(shape: Shape, p: vec3<f32>) -> bool {
+    if shape.kind == SHAPE_SPHERE {
+        let v = p - shape.sphere.xyz;
+        return dot(v, v) <= shape.sphere.w * shape.sphere.w;
+    }
+    if shape.kind == SHAPE_PLANES {
+        for (var i = 0u; i < min(shape.plane_count, MAX_SHAPE_PLANES); i++) {
+            let q = shape.planes[i];
+            if dot(q.xyz, p) > q.w {
+                return false;
+            }
+        }
+    }
+    return true;
+}
+
+// The medium slot owning the point p, or −1 for clear space.
+fn owner_at(p: vec3<f32>) -> i32 {
+    let n = min(frame.counts.y, MAX_MEDIA);
+    for (var m = 1u; m < n; m++) {
+        if shape_contains(media[m].shape, p) {
+            return i32(m);
+        }
+    }
+    if frame.counts.z == 1u {
+        return 0;
+    }
+    return -1;
+}
+
+fn medium_kt(owner: i32) -> vec3<f32> {
+    if owner < 0 {
+        return vec3<f32>(0.0);
+    }
+    return media[owner].kt.xyz;
+}
+
+// Breakpoints in [s0, s1] of the line origin + s·dir against every bounded medium, sorted.
+struct Breaks {
+    count: u32,
+    s: array<f32, 18>,
+}
+
+fn line_breaks(origin: vec3<f32>, dir: vec3<f32>, s0: f32, s1: f32) -> Breaks {
+    var b: Breaks;
+    b.count = 0u;
+    b.s[0] = s0;
+    b.count = 1u;
+    let n = min(frame.counts.y, MAX_MEDIA);
+    for (var m = 1u; m < n; m++) {
+        let i = shape_line_interval(media[m].shape, origin, dir);
+        if i.x <= i.y {
+            if i.x > s0 && i.x < s1 {
+                b.s[b.count] = i.x;
+                b.count++;
+            }
+            if i.y > s0 && i.y < s1 {
+                b.s[b.count] = i.y;
+                b.count++;
+            }
+        }
+    }
+    b.s[b.count] = s1;
+    b.count++;
+    // Insertion sort (at most 18 entries).
+    for (var i = 1u; i < b.count; i++) {
+        let v = b.s[i];
+        var j = i;
+        while j > 0u && b.s[j - 1u] > v {
+            b.s[j] = b.s[j - 1u];
+            j--;
+        }
+        b.s[j] = v;
+    }
+    return b;
+}
+
+// τ(a, b): optical depth of the segment through the media field, per channel.
+fn optical_depth(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
+    let dir = b - a;
+    let len = length(dir);
+    if !(len > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    if frame.counts.y <= 1u {
+        return medium_kt(owner_at(a)) * len;
+    }
+    let br = line_breaks(a, dir, 0.0, 1.0);
+    var tau = vec3<f32>(0.0);
+    for (var i = 0u; i + 1u < br.count; i++) {
+        let s0 = br.s[i];
+        let s1 = br.s[i + 1u];
+        if s1 > s0 {
+            let owner = owner_at(a + (0.5 * (s0 + s1)) * dir);
+            tau += medium_kt(owner) * ((s1 - s0) * len);
+        }
+    }
+    return tau;
+}
+
+// The media pieces of a view ray from the camera up to x_end, with the optical depth from the
+// camera to each piece's start (crates/cpu world::view_pieces). Consecutive sub-intervals with
+// the same owner are merged; clear space is left out.
+struct Pieces {
+    count: u32,
+    x_a: array<f32, 17>,
+    x_b: array<f32, 17>,
+    owner: array<i32, 17>,
+    tau_a: array<vec3<f32>, 17>,
+    // τ(O, X(x_end)).
+    tau_end: vec3<f32>,
+}
+
+fn view_pieces(origin: vec3<f32>, dir: vec3<f32>, x_end: f32) -> Pieces {
+    var p: Pieces;
+    p.count = 0u;
+    let br = line_breaks(origin, dir, 0.0, x_end);
+    var tau = vec3<f32>(0.0);
+    for (var i = 0u; i + 1u < br.count; i++) {
+        let s0 = br.s[i];
+        let s1 = br.s[i + 1u];
+        if !(s1 > s0) {
+            continue;
+        }
+        var owner: i32;
+        if frame.counts.y <= 1u {
+            owner = select(-1, 0, frame.counts.z == 1u);
+        } else {
+            // Any interior point has the owner of the whole sub-interval; stay near s0 when s1 is
+            // the 'infinite' end.
+            owner = owner_at(origin + (s0 + min(0.5 * (s1 - s0), 1.0)) * dir);
+        }
+        if owner >= 0 {
+            if p.count > 0u && p.owner[p.count - 1u] == owner && p.x_b[p.count - 1u] == s0 {
+                p.x_b[p.count - 1u] = s1;
+            } else {
+                p.x_a[p.count] = s0;
+                p.x_b[p.count] = s1;
+                p.owner[p.count] = owner;
+                p.tau_a[p.count] = tau;
+                p.count++;
+            }
+        }
+        tau += medium_kt(owner) * (s1 - s0);
+    }
+    p.tau_end = tau;
+    return p;
+}
+
+// Σ_pieces A T(O, x_a) (1 − e^{−kt (x_b − x_a)}): the ambient fog of a view ray.
+fn ambient_fog(p: Pieces) -> vec3<f32> {
+    var out = vec3<f32>(0.0);
+    for (var i = 0u; i < p.count; i++) {
+        let m = media[p.owner[i]];
+        let len = p.x_b[i] - p.x_a[i];
+        out += m.ambient.xyz * exp(-p.tau_a[i]) * one_minus_exp(-m.kt.xyz * len);
+    }
+    return out;
+}
+
+// σs I ∫_{x_a}^{x_b} p T(S, X) T(O, X) / r² dx over part of piece i of the ray, by
+// Gauss–Legendre in the φ-form (16 or 8 nodes): dx / r² = dφ / h, nodes φ_k in [φ_b, φ_a].
+fn inscatter_piece(
+    p: Pieces,
+    i: u32,
+    x_a: f32,
+    x_b: f32,
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    light: LightGpu,
+) -> vec3<f32> {
+    if !(x_b > x_a) {
+        return vec3<f32>(0.0);
+    }
+    let m = media[p.owner[i]];
+    let s_pos = light.position.xyz;
+    let v = s_pos - origin;
+    let s = seg_from_dh(0.0, dot(v, dir), length(cross(v, dir)), x_a, x_b);
+    if !(s.delta > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let half = 0.5 * s.delta;
+    let global_only = frame.counts.y <= 1u;
+    let kt = m.kt.xyz;
+    // τ(O, X) = tau_a + kt (x − piece start).
+    let tau_piece = p.tau_a[i] - kt * p.x_a[i];
+    var sum = vec3<f32>(0.0);
+    let n = select(16u, 8u, frame.counts.w == 8u);
+    var nodes16 = GL16_NODES;
+    var weights16 = GL16_WEIGHTS;
+    var nodes8 = GL8_NODES;
+    var weights8 = GL8_WEIGHTS;
+    for (var k = 0u; k < n; k++) {
+        var xk: f32;
+        var wk: f32;
+        if n == 8u {
+            xk = nodes8[k];
+            wk = weights8[k];
+        } else {
+            xk = nodes16[k];
+            wk = weights16[k];
+        }
+        let phi = s.phi_b + half * (1.0 + xk);
+        let psi = s.psi_a + half * (1.0 - xk);
+        let sh = sin_acc(0.5 * phi);
+        let ch = sin_acc(0.5 * psi);
+        var sin_phi = sin_acc(phi);
+        var cos_phi = cos_acc(phi);
+        if phi > 0.5 * PI {
+            sin_phi = sin_acc(psi);
+            cos_phi = -cos_acc(psi);
+        }
+        let x = s.d + s.h * cos_phi / sin_phi;
+        var tau: vec3<f32>;
+        if global_only {
+            // x + r = d + h cot(φ/2) (MATH.md §3).
+            tau = kt * (s.d + s.h * (cos_acc(0.5 * phi) / sh));
+        } else {
+            let xp = origin + x * dir;
+            tau = tau_piece + kt * x + optical_depth(xp, s_pos);
+        }
+        sum += wk * phase_w(m.phase, sh * sh, ch * ch) * exp(-tau);
+    }
+    return m.sigma_s.xyz * light.intensity.xyz * (half * sum / s.h);
+}
+
+// Γ(O → X(x)) for light `light`: the in-scattered radiance over [0, x] ∩ media.
+fn inscatter_upto(p: Pieces, x: f32, origin: vec3<f32>, dir: vec3<f32>, light: LightGpu) -> vec3<f32> {
+    var out = vec3<f32>(0.0);
+    for (var i = 0u; i < p.count; i++) {
+        if p.x_a[i] >= x {
+            break;
+        }
+        out += inscatter_piece(p, i, p.x_a[i], min(p.x_b[i], x), origin, dir, light);
+    }
+    return out;
+}
+
+// The far end of a background ray for light S: 1e6 (1 + |OS|) (crates/cpu analytic).
+fn far_distance(origin: vec3<f32>, light: LightGpu) -> f32 {
+    return FAR_FACTOR * (1.0 + length(light.position.xyz - origin));
+}
+
+// scene::Material::reflect: energy-normalised Blinn–Phong f · cos θi.
+fn blinn_phong(mat: MaterialGpu, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
+    let cos_i = dot(n, l);
+    if cos_i <= 0.0 || dot(n, v) <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let hv = l + v;
+    let hl = length(hv);
+    var cos_h = 0.0;
+    if hl > 0.0 {
+        cos_h = max(dot(n, hv / hl), 0.0);
+    }
+    let shininess = mat.diffuse.w;
+    let spec = (shininess + 8.0) * 0.125 * (1.0 / PI) * pow(cos_h, shininess);
+    return (mat.diffuse.xyz * (1.0 / PI) + mat.specular.xyz * spec) * cos_i;
+}
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(index & 2u) * 2.0 - 1.0;
+    return vec4<f32>(x, y, 0.0, 1.0);
+}

@@ -11,8 +11,8 @@
 //! 2. the shadow count at P from an exact test — the number of light-facing caster triangles
 //!    crossed by [P, S] (a BVH query, as the GPU's stencil shadow volumes would give), which is
 //!    also the number of shadow volumes containing P, so "shadow in shadow" and a camera inside
-//!    a shadow volume need no special case; for a ray that hits nothing, the count beyond the
-//!    last crossing;
+//!    a shadow volume need no special case; for a ray that hits nothing, the count of its point
+//!    at infinity (light-facing caster triangles crossed by the ray from S parallel to ω);
 //! 3. the count walked back from P toward the camera, flipping at each crossing; the lit
 //!    sub-segments are those with count 0;
 //! 4. in-scattering Σ over lit sub-segments, per media piece ([`crate::media`]):
@@ -215,13 +215,7 @@ fn pixel(
                 let eps = SURFACE_EPS * (1.0 + h.point.abs().max_element());
                 world.shadow_count(li, h.point + eps * h.normal)
             }
-            None => {
-                let probe = match crossings.last() {
-                    Some(&(xl, _)) => xl + 1e-3 * (1.0 + xl),
-                    None => 0.0,
-                };
-                world.shadow_count(li, o + probe * w)
-            }
+            None => world.shadow_count_at_infinity(li, w),
         } as i64;
         // 3. walk back to the camera: lit intervals.
         let x_far = if hit.is_some() {

@@ -212,6 +212,17 @@ impl World {
         self.casters.as_ref().map_or(0, count) + l.cone.as_ref().map_or(0, count)
     }
 
+    /// The shadow count of the points at infinity in direction `dir` (|dir| = 1): a point
+    /// S + t·dir, t → ∞, lies in the shadow volumes of the light-facing caster triangles that
+    /// the ray from S in direction `dir` crosses. This is the count of a view ray that hits
+    /// nothing, beyond its last shadow-plane crossing.
+    pub fn shadow_count_at_infinity(&self, light: usize, dir: DVec3) -> u32 {
+        let l = &self.lights[light];
+        let count =
+            |tris: &Triangles| tris.count_facing(l.position, dir, f64::INFINITY, l.position);
+        self.casters.as_ref().map_or(0, count) + l.cone.as_ref().map_or(0, count)
+    }
+
     /// The surface radiance at a hit seen from direction `-dir`: Σ_lights
     /// `Material::reflect(n, l, v)` · I · T(S, P) / r², for lights not shadowed at P.
     pub fn surface_radiance(&self, hit: &SurfaceHit, dir: DVec3) -> [f64; 3] {

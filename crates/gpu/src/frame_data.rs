@@ -591,13 +591,35 @@ impl GeometryCache {
 mod tests {
     use super::*;
 
+    /// The size naga computes for the WGSL struct `name` of the renderer's module.
+    fn wgsl_size(name: &str) -> u32 {
+        use wgpu::naga;
+        let source = crate::renderer::exact_wgsl();
+        let module = naga::front::wgsl::parse_str(&source).expect("WGSL parses");
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).expect("layouts");
+        let (handle, _) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no WGSL struct {name}"));
+        layouter[handle].size
+    }
+
     #[test]
-    fn uniform_sizes_match_the_wgsl_layouts() {
-        // WGSL sizes: FrameParams 64 + 5·16 + 2·16; MediumGpu 3·16 + 32 + 544.
-        assert_eq!(std::mem::size_of::<FrameUniform>(), 176);
-        assert_eq!(std::mem::size_of::<MediumGpu>(), 624);
-        assert_eq!(std::mem::size_of::<LightGpu>(), 32);
-        assert_eq!(std::mem::size_of::<MaterialGpu>(), 32);
+    fn rust_twins_have_the_sizes_of_their_wgsl_structs() {
+        for (wgsl, rust) in [
+            ("FrameParams", std::mem::size_of::<FrameUniform>()),
+            ("MediumGpu", std::mem::size_of::<MediumGpu>()),
+            ("LightGpu", std::mem::size_of::<LightGpu>()),
+            ("MaterialGpu", std::mem::size_of::<MaterialGpu>()),
+            ("LightParams", std::mem::size_of::<LightUniform>()),
+            ("PhaseParams", std::mem::size_of::<PhaseUniform>()),
+            ("Shape", std::mem::size_of::<ShapeUniform>()),
+        ] {
+            assert_eq!(wgsl_size(wgsl) as usize, rust, "{wgsl}");
+        }
+        // Vertex layouts are declared in Rust only; their strides are what the pipelines use.
         assert_eq!(std::mem::size_of::<ObjectVertex>(), 32);
         assert_eq!(std::mem::size_of::<FlipVertex>(), 32);
     }

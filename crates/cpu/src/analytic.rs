@@ -112,15 +112,19 @@ pub struct AnalyticStats {
     pub inconsistent_walks: usize,
 }
 
-/// Renders `world` at `width` × `height` with the analytic method.
+/// Renders `world` at `width` × `height` with the analytic method (an empty size gives an
+/// empty image).
 pub fn render(
     world: &World,
     width: usize,
     height: usize,
     options: &AnalyticOptions,
 ) -> (Image, AnalyticStats) {
-    let screen = ScreenFrame::new(&world.camera, width, height);
     let mut stats = AnalyticStats::default();
+    if width == 0 || height == 0 {
+        return (Image::new(width, height), stats);
+    }
+    let screen = ScreenFrame::new(&world.camera, width, height);
     let preps: Vec<LightPrep> = (0..world.lights.len())
         .map(|li| {
             let flips = world.flip_surfaces(li);

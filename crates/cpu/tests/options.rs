@@ -124,3 +124,22 @@ intensity = [50.0, 50.0, 50.0]
     // 2.1% (median) to 4.9% (max) per ray; it must be that close, and not exact.
     assert!(m.relative_rmse < 5e-2 && m.relative_rmse > 1e-4, "{m:?}");
 }
+
+#[test]
+fn empty_image_sizes_give_empty_images() {
+    let frame = scene::builtin::load("stacked-planes").unwrap().frame(0.0);
+    let world = World::new(&frame);
+    for (w, h) in [(0, 10), (10, 0), (0, 0)] {
+        let (img, _) = crepuscular_cpu::analytic::render(&world, w, h, &AnalyticOptions::default());
+        assert_eq!((img.width, img.height, img.rgb.len()), (w, h, 0));
+        let r = crepuscular_cpu::reference::render(
+            &world,
+            w,
+            h,
+            &crepuscular_cpu::ReferenceOptions::default(),
+            &|_| {},
+        );
+        assert!(r.image.rgb.is_empty());
+        assert_eq!(r.relative_noise, 0.0);
+    }
+}

@@ -15,8 +15,9 @@
 //! * **flip surfaces** (exact mode): the shadow planes and the front caps of casters that are
 //!   not drawn (a spot's open cone), each vertex carrying its plane (lit-side normal, offset);
 //! * **paper mode**: the same surfaces sorted by `geometry::ShadowPlane::order_key`
-//!   (cos(S→O, S→M), ascending = back to front, §5.1.4), planes meshed finely near the light
-//!   (`ShadowPlane::meshed`, §5.1.5).
+//!   (cos(S→O, S→M), ascending = back to front, §5.1.4; a cap triangle's M is its centroid).
+//!   Γ is evaluated per fragment, so the planes are not meshed (§5.1.5 meshes them only for
+//!   per-vertex evaluation).
 //!
 //! The radiance model is crates/cpu's (its crate documentation): media, materials and lights
 //! are copied as they are, in f32.
@@ -25,7 +26,7 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use geometry::silhouette::{Caster, SilhouetteCache};
-use geometry::{ShadowPlane, shadow_caps, shadow_planes};
+use geometry::{shadow_caps, shadow_planes};
 use glam::DVec3;
 use scene::{Frame, ObjectId};
 
@@ -33,11 +34,6 @@ use crate::gamma::{PhaseUniform, ShapeError, ShapeUniform};
 
 /// Media slots the shaders hold: the global medium plus 8 bounded media (`MAX_MEDIA`).
 pub const MAX_BOUNDED_MEDIA: usize = 8;
-
-/// Rows of a meshed shadow plane in paper mode (geometric spacing from the edge).
-pub const PAPER_PLANE_ROWS: u32 = 24;
-/// The last finite row of a meshed plane, in multiples of the edge's distance from the light.
-pub const PAPER_PLANE_FAR: f64 = 200.0;
 
 /// Rust twin of `FrameParams` in `world.wgsl`.
 #[repr(C)]
@@ -159,8 +155,8 @@ pub struct LightGeometry {
     pub dark_caps: Vec<[f32; 4]>,
     /// Flip surfaces as triangles with their planes (exact mode).
     pub flips: Vec<FlipVertex>,
-    /// Flip surfaces meshed and sorted back to front (paper mode), homogeneous positions.
-    pub paper: Vec<[f32; 4]>,
+    /// Flip surfaces sorted back to front in the paper's order (paper mode).
+    pub paper: Vec<FlipVertex>,
     /// Number of shadow planes.
     pub planes: usize,
 }
@@ -344,7 +340,7 @@ impl FrameGeometry {
             let s = light.position;
             let mut g = LightGeometry::default();
             // (order key, triangles) of paper-mode surfaces.
-            let mut paper_items: Vec<(f64, Vec<[f32; 4]>)> = Vec::new();
+            let mut paper_items: Vec<(f64, Vec<FlipVertex>)> = Vec::new();
             for (key, sil, drawn) in &silhouettes[li] {
                 let Some(caster) = cache.caster_by_key(li, *key) else {
                     continue;
@@ -356,11 +352,14 @@ impl FrameGeometry {
                     let quad = p.quad();
                     emit(&quad, &mut g.volume, arr);
                     let pl = plane_of(p.normal, p.light);
-                    emit(&quad, &mut g.flips, |v| FlipVertex {
+                    let flip = |v: glam::Vec4| FlipVertex {
                         position: v.to_array(),
                         plane: pl,
-                    });
-                    paper_items.push((p.order_key(o), meshed_triangles(p)));
+                    };
+                    emit(&quad, &mut g.flips, flip);
+                    let mut tris = Vec::with_capacity(6);
+                    emit(&quad, &mut tris, flip);
+                    paper_items.push((p.order_key(o), tris));
                 }
                 front.clear();
                 back.clear();
@@ -382,18 +381,20 @@ impl FrameGeometry {
                         }
                         let n = n / len;
                         let pl = plane_of(n, p[0]);
-                        emit(tri, &mut g.flips, |v| FlipVertex {
+                        let flip = |v: glam::Vec4| FlipVertex {
                             position: v.to_array(),
                             plane: pl,
-                        });
+                        };
+                        emit(tri, &mut g.flips, flip);
                         let centroid = (p[0] + p[1] + p[2]) / 3.0;
-                        let mut tris = Vec::new();
-                        emit(tri, &mut tris, arr);
+                        let mut tris = Vec::with_capacity(3);
+                        emit(tri, &mut tris, flip);
                         paper_items.push((order_key(s, o, centroid), tris));
                     }
                 }
             }
             paper_items.sort_by(|a, b| a.0.total_cmp(&b.0));
+
             g.paper = paper_items.into_iter().flat_map(|(_, t)| t).collect();
             per_light.push(g);
         }
@@ -445,17 +446,6 @@ fn order_key(s: DVec3, o: DVec3, m: DVec3) -> f64 {
     let (so, sm) = (o - s, m - s);
     let den = so.length() * sm.length();
     if den > 0.0 { so.dot(sm) / den } else { 1.0 }
-}
-
-/// A shadow plane meshed for per-vertex evaluation (paper mode), as triangles.
-fn meshed_triangles(p: &ShadowPlane) -> Vec<[f32; 4]> {
-    let m = p.meshed(PAPER_PLANE_ROWS, PAPER_PLANE_FAR, true);
-    let mut out = Vec::with_capacity(m.triangles.len() * 3);
-    for t in &m.triangles {
-        let tri = t.map(|i| m.vertices[i as usize]);
-        emit(&tri, &mut out, |v| v.to_array());
-    }
-    out
 }
 
 /// The caster of light `li` with key `key` (an object id, or `u32::MAX` for the spot cone).

@@ -18,8 +18,12 @@
 //!      the count from P's stencil state toward the camera, adding +Γ(O→X) where a lit segment
 //!      ends and −Γ(O→X) where one starts — exact in 3D, order-independent;
 //!    * `paper`: the surfaces drawn back to front in the paper's order with its stencil rule
-//!      (§5.1.5), Γ evaluated **per vertex** on the meshed planes and interpolated, additive
-//!      on front faces, subtractive on back faces (float target: nothing clamps).
+//!      (§5.1.5), additive on front faces, subtractive on back faces (float target: nothing
+//!      clamps). Γ is evaluated **per fragment**, at the pixel ray's exact crossing with the
+//!      plane, not per vertex of meshed planes: interpolating Γ(O→X) across the long cap and
+//!      plane triangles near a spot light was wrong by up to 7× there, and per-fragment
+//!      evaluation leaves the paper's order and stencil rule as the only approximations, which
+//!      is what the mode is kept to measure.
 //!
 //! The radiance is crates/cpu's model (its crate documentation), so the GPU and the analytic
 //! CPU renderer agree per pixel; Γ is the WGSL φ-form Gauss–Legendre of `gamma.wgsl` with the
@@ -647,12 +651,12 @@ impl Renderer {
             module: &paper_module,
             vs: "vs_paper",
             fs: Some("fs_paper"),
-            buffers: &position_buffers,
+            buffers: &flip_buffers,
             targets: &add,
             depth_compare: DEPTH_IN_FRONT,
             depth_write: false,
             stencil: STENCIL_PAPER,
-            layouts: &[&world_layout],
+            layouts: &[&world_layout, &gbuffer_layout],
         });
         let queries = context.timestamps.then(|| {
             let set = device.create_query_set(&wgpu::QuerySetDescriptor {
@@ -1238,6 +1242,7 @@ impl Renderer {
                     if let Some(buffer) = paper {
                         pass.set_pipeline(&self.paper);
                         pass.set_bind_group(0, &world_group, &offset);
+                        pass.set_bind_group(1, &t.gbuffer_group, &[]);
                         pass.set_stencil_reference(1);
                         pass.set_vertex_buffer(0, buffer.slice(..));
                         pass.draw(0..lg.paper.len() as u32, 0..1);

@@ -64,7 +64,12 @@ fn builtin_scenes_exact_mode_match_the_analytic_cpu_renderer() {
             mean(&actual),
             mean(&expected)
         );
-        if std::env::var_os("CREPUSCULAR_WORST").is_some() {
+        if let Ok(which) = std::env::var("CREPUSCULAR_WORST") {
+            let actual = if which == "paper" {
+                &paper_image
+            } else {
+                &actual
+            };
             let mut errs: Vec<(f32, usize)> = actual
                 .rgb
                 .iter()
@@ -100,6 +105,12 @@ fn builtin_scenes_exact_mode_match_the_analytic_cpu_renderer() {
         if std::env::var_os("CREPUSCULAR_WRITE").is_some() {
             common::relative_rmse(&format!("{name}-exact"), &actual, &expected, -1.0);
             common::relative_rmse(&format!("{name}-paper"), &paper_image, &expected, -1.0);
+            common::relative_rmse(
+                &format!("{name}-paper-vs-exact"),
+                &paper_image,
+                &actual,
+                -1.0,
+            );
         }
         if e.is_nan() || e > 0.01 {
             failures.push(format!("{name}: {e:.4}"));

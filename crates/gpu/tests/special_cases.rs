@@ -1,0 +1,187 @@
+//! The configurations the paper's stencil strategy does not handle by itself, GPU (exact mode)
+//! against the analytic CPU renderer, each within 1% relative RMSE:
+//! * the camera inside a shadow volume (under a slab, looking out at the lit floor);
+//! * the camera inside a bounded medium (a fog box around it, clear air outside);
+//! * overlapping shadow volumes from two casters and two lights (shadow in shadow, per light).
+//!
+//! Runs on lavapipe in CI; skips with a message only when there is no adapter and `CI` is unset.
+
+mod common;
+
+use gpu::{RenderOptions, Renderer};
+
+const W: u32 = 192;
+const H: u32 = 144;
+
+/// A shared floor, wall and material block for the scenes below.
+const ROOM: &str = r#"
+[[objects]]
+name = "floor"
+box = { size = [14.0, 0.2, 14.0] }
+translation = [0.0, -0.1, 0.0]
+material = { diffuse = [0.7, 0.7, 0.7] }
+
+[[objects]]
+name = "wall"
+box = { size = [14.0, 6.0, 0.2] }
+translation = [0.0, 3.0, -5.0]
+material = { diffuse = [0.6, 0.65, 0.7] }
+"#;
+
+fn frame_of(name: &str, toml: &str) -> scene::Frame {
+    let text = format!("{toml}\n{ROOM}");
+    let scene = scene::Scene::from_toml_str(&text, format!("{name}.toml")).expect("scene parses");
+    scene.frame(0.0)
+}
+
+fn check(name: &str, frame: &scene::Frame) {
+    let Some(context) = gpu::test_context() else {
+        return;
+    };
+    let expected = common::cpu_image(frame, W, H);
+    let mut renderer = Renderer::new(&context);
+    let (actual, stats) = common::gpu_image(
+        &context,
+        &mut renderer,
+        frame,
+        W,
+        H,
+        &RenderOptions::default(),
+    );
+    let e = common::relative_rmse(name, &actual, &expected, 0.01);
+    eprintln!(
+        "{name}: relative RMSE {e:.5} ({} planes, {} crossings)",
+        stats.shadow_planes, stats.list_nodes
+    );
+    // Same bound as the built-in scenes, for the same reason: only pixels straddling an edge
+    // differ between rasterization and ray casting.
+    assert!(e <= 0.01, "{name}: relative RMSE {e}");
+}
+
+#[test]
+fn camera_inside_a_shadow_volume() {
+    // The camera sits under a slab, inside its shadow volume (count 1 at the camera), looking
+    // out at the lit floor and the shaft boundary.
+    let frame = frame_of(
+        "camera-in-shadow",
+        r#"
+[camera]
+position = [0.0, 1.2, 0.5]
+look_at = [3.0, 0.6, -3.0]
+fov_y = 60.0
+
+[medium]
+kt = [0.12, 0.12, 0.12]
+albedo = [0.9, 0.9, 0.9]
+phase = "hg"
+g = 0.3
+ambient = [0.002, 0.002, 0.002]
+
+[[lights]]
+name = "lamp"
+position = [0.0, 5.0, 0.0]
+intensity = [80.0, 80.0, 80.0]
+
+[[objects]]
+name = "slab"
+box = { size = [3.0, 0.2, 3.0] }
+translation = [0.0, 2.6, 0.0]
+material = { diffuse = [0.5, 0.4, 0.3] }
+"#,
+    );
+    let world = cpu::World::new(&frame);
+    assert_eq!(
+        world.shadow_count(0, frame.camera.position()),
+        1,
+        "camera must be in shadow"
+    );
+    check("camera-in-shadow", &frame);
+}
+
+#[test]
+fn camera_inside_a_bounded_medium() {
+    // A fog box around the camera and the caster, clear air outside; the light is outside the
+    // box, so light paths enter it.
+    let frame = frame_of(
+        "camera-in-medium",
+        r#"
+[camera]
+position = [1.5, 1.6, 3.5]
+look_at = [0.0, 1.0, 0.0]
+fov_y = 55.0
+
+[[media]]
+name = "fog box"
+kt = [0.3, 0.35, 0.4]
+albedo = [0.9, 0.9, 0.9]
+phase = "rayleigh"
+box = { min = [-3.0, 0.0, -3.0], max = [3.0, 3.0, 4.5] }
+
+[[lights]]
+name = "lamp"
+position = [-1.0, 4.5, -1.0]
+intensity = [60.0, 55.0, 50.0]
+
+[[objects]]
+name = "ball"
+uv_sphere = { radius = 0.5, segments = 24, rings = 12 }
+translation = [-0.3, 1.6, -0.2]
+material = { diffuse = [0.8, 0.3, 0.3], specular = [0.3, 0.3, 0.3], shininess = 30.0 }
+"#,
+    );
+    assert!(frame.medium.is_none());
+    assert!(frame.media[0].shape.contains(frame.camera.position()));
+    check("camera-in-medium", &frame);
+}
+
+#[test]
+fn overlapping_shadow_volumes_of_two_casters_and_two_lights() {
+    let frame = frame_of(
+        "two-casters-two-lights",
+        r#"
+[camera]
+position = [0.0, 2.5, 7.0]
+look_at = [0.0, 1.2, 0.0]
+fov_y = 50.0
+
+[medium]
+kt = [0.1, 0.1, 0.1]
+albedo = [1.0, 1.0, 1.0]
+phase = "isotropic"
+
+[[lights]]
+name = "warm"
+position = [-1.5, 4.5, 0.5]
+intensity = [50.0, 35.0, 20.0]
+
+[[lights]]
+name = "cool"
+position = [1.8, 4.0, -0.5]
+intensity = [20.0, 30.0, 50.0]
+
+[[objects]]
+name = "upper"
+box = { size = [2.6, 0.2, 2.6] }
+translation = [0.0, 3.0, 0.0]
+
+[[objects]]
+name = "lower"
+uv_sphere = { radius = 0.45, segments = 24, rings = 12 }
+translation = [0.3, 1.6, 0.2]
+"#,
+    );
+    // For each light, the floor point behind the ball's centre lies in the shadow volumes of
+    // both casters (count 2), and the two lights' shadows differ.
+    let world = cpu::World::new(&frame);
+    let centre = glam::DVec3::new(0.3, 1.6, 0.2);
+    for (light, l) in frame.lights.iter().enumerate() {
+        let s = l.position;
+        let below = s + (centre - s) * (s.y / (s.y - centre.y));
+        assert_eq!(
+            world.shadow_count(light, below),
+            2,
+            "light {light} at {below}"
+        );
+    }
+    check("two-casters-two-lights", &frame);
+}

@@ -11,8 +11,8 @@
 //! * **PNG** (`.png`) is display-referred 8-bit sRGB. Writing takes already tone-mapped, already
 //!   sRGB-encoded bytes ([`write_png_srgb8`]); the tone-mapping curve belongs to the scene (its
 //!   exposure and operator). Reading ([`Image::read`]) decodes the sRGB transfer function of
-//!   IEC 61966-2-1 back to linear values in [0, 1]; it does not undo the tone mapping, so a
-//!   PNG compares meaningfully only with another PNG.
+//!   IEC 61966-2-1 (`scene::tonemap::srgb_decode`) back to linear values in [0, 1]; it does
+//!   not undo the tone mapping, so a PNG compares meaningfully only with another PNG.
 //!
 //! Which format a path means is decided by its extension (`exr` or `png`, case-insensitive);
 //! anything else is an [`ImageError::UnknownFormat`].
@@ -174,7 +174,7 @@ impl Image {
             .pixels()
             .map(|p| match format {
                 FileFormat::Exr => p.0,
-                FileFormat::Png => p.0.map(srgb_decode),
+                FileFormat::Png => p.0.map(scene::tonemap::srgb_decode),
             })
             .collect();
         Image::from_pixels(width, height, rgb).map_err(|_| {
@@ -231,26 +231,6 @@ pub fn write_png_srgb8(
         })
 }
 
-/// The sRGB electro-optical transfer function (IEC 61966-2-1): encoded value in [0, 1] to
-/// linear.
-pub fn srgb_decode(v: f32) -> f32 {
-    if v <= 0.04045 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// The inverse of [`srgb_decode`]: linear value, clamped to [0, 1], to the encoded value.
-pub fn srgb_encode(v: f32) -> f32 {
-    let v = v.clamp(0.0, 1.0);
-    if v <= 0.003_130_8 {
-        v * 12.92
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -291,15 +271,6 @@ mod tests {
         // 128/255 decodes to 0.2158605 (sRGB); f32 rounding bounds the difference.
         assert!((back.get(1, 0)[1] - 0.215_860_5).abs() < 1e-6);
         assert!((back.get(2, 0)[2] - 1.0).abs() < 1e-6);
-    }
-
-    #[test]
-    fn srgb_encode_inverts_decode() {
-        for i in 0..=255 {
-            let v = i as f32 / 255.0;
-            // Both sides are f32 power functions; 1e-5 is a few ulps of their composition.
-            assert!((srgb_encode(srgb_decode(v)) - v).abs() < 1e-5, "at {v}");
-        }
     }
 
     #[test]

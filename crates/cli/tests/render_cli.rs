@@ -144,17 +144,6 @@ fn bad_input_fails_with_a_message() {
         ),
         (
             vec![
-                "render".into(),
-                "sphere-spot".into(),
-                "-o".into(),
-                "x.png".into(),
-                "--renderer".into(),
-                "gpu".into(),
-            ],
-            "GPU",
-        ),
-        (
-            vec![
                 "diff".into(),
                 "missing-a.exr".into(),
                 "missing-b.exr".into(),

@@ -5,9 +5,10 @@
 use clap::{Parser, Subcommand};
 
 mod accuracy;
+mod bench;
+mod diff;
 mod inscatter;
 mod mesh_info;
-mod diff;
 mod reference;
 mod render;
 mod scenes;
@@ -37,6 +38,8 @@ enum Command {
     Diff(diff::Args),
     /// List the built-in scenes.
     Scenes(scenes::Args),
+    /// Frame rate and per-stage GPU timings (the paper's Tables 1 and 2).
+    Bench(bench::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -49,6 +52,7 @@ fn main() -> std::process::ExitCode {
         Command::Reference(args) => reference::run(args),
         Command::Diff(args) => diff::run(args),
         Command::Scenes(args) => scenes::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,5 +1,7 @@
 //! `crepuscular render SCENE -o OUT`: renders one frame of a scene (a built-in name or a scene
-//! file) with the analytic CPU renderer (default), the reference renderer, or the GPU renderer.
+//! file) with the GPU renderer (default when a GPU adapter exists; without one, `render` falls
+//! back to the analytic CPU renderer and says so), the analytic CPU renderer, or the reference
+//! renderer.
 //!
 //! `OUT.png` is tone-mapped with the scene's exposure and operator (sRGB, 8 bit); `OUT.exr` is
 //! linear HDR radiance (32-bit float).
@@ -47,9 +49,13 @@ pub struct Args {
     /// Output image: .png (tone-mapped) or .exr (linear HDR).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Renderer.
-    #[arg(long, value_enum, default_value_t = Renderer::Cpu)]
-    pub renderer: Renderer,
+    /// Renderer (default: gpu when a GPU adapter exists, otherwise cpu).
+    #[arg(long, value_enum)]
+    pub renderer: Option<Renderer>,
+    /// Shadow-plane mode of the gpu renderer: exact (per-pixel lists) or paper (the paper's
+    /// sorted planes and stencil rule).
+    #[arg(long, default_value = "exact")]
+    pub shadow_mode: String,
     /// Image size WxH in pixels (default: the scene's resolution).
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(usize, usize)>,
@@ -125,18 +131,85 @@ pub fn write_image(path: &Path, image: &Image, tm: &scene::ToneMapping) -> anyho
     Ok(())
 }
 
+/// Opens the GPU, or says on stderr why not and that the analytic CPU renderer is used instead.
+pub fn open_gpu_or_fallback(options: &gpu::ContextOptions) -> Option<gpu::GpuContext> {
+    match gpu::GpuContext::new(options) {
+        Ok(context) => Some(context),
+        Err(err) => {
+            eprintln!("note: {err}");
+            eprintln!("note: falling back to the analytic CPU renderer (--renderer cpu)");
+            None
+        }
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     // Check the output name before any work.
     cpu::image::FileFormat::from_path(&args.output)?;
     let method = scatter::Method::parse(&args.evaluator)
         .with_context(|| format!("--evaluator '{}'", args.evaluator))?;
+    let shadow_mode = gpu::ShadowMode::parse(&args.shadow_mode)?;
     let (_, frame) = load_frame(&args.scene, args.time)?;
     let (w, h) = image_size(args.size, &frame);
-    let image = match args.renderer {
-        Renderer::Gpu => bail!(
-            "the GPU renderer is not built into `render` yet; use --renderer cpu (default) or \
-             --renderer reference"
-        ),
+    let mut gpu_context = None;
+    let renderer = match args.renderer {
+        Some(Renderer::Cpu) => Renderer::Cpu,
+        Some(Renderer::Reference) => Renderer::Reference,
+        Some(Renderer::Gpu) | None => match open_gpu_or_fallback(&gpu::ContextOptions::default()) {
+            Some(context) => {
+                gpu_context = Some(context);
+                Renderer::Gpu
+            }
+            None => Renderer::Cpu,
+        },
+    };
+    let image = match renderer {
+        Renderer::Gpu => {
+            let context = gpu_context.as_ref().expect("opened above");
+            let gpu_method = match method {
+                scatter::Method::Gl16 | scatter::Method::Gl16F32 => gpu::gamma::GpuMethod::Gl16,
+                scatter::Method::Gl8 | scatter::Method::Gl8F32 => gpu::gamma::GpuMethod::Gl8,
+                other => bail!(
+                    "the gpu renderer evaluates Γ with gl16 or gl8, not {other}; use \
+                     --renderer cpu for other evaluators"
+                ),
+            };
+            let t0 = Instant::now();
+            let mut renderer = gpu::Renderer::new(context);
+            let options = gpu::RenderOptions {
+                shadow_mode,
+                method: gpu_method,
+                ..Default::default()
+            };
+            let (rgb, stats) = renderer.render(context, &frame, w as u32, h as u32, &options)?;
+            for note in renderer.notes() {
+                eprintln!("note: {note}");
+            }
+            if stats.pixel_overflow > 0 {
+                eprintln!(
+                    "note: {} pixels had more shadow-plane crossings than the resolve holds",
+                    stats.pixel_overflow
+                );
+            }
+            if args.timings {
+                eprintln!(
+                    "gpu ({}), {} mode: {:.1} ms with pipeline creation, {} shadow planes, {}x{}",
+                    context.adapter_description(),
+                    shadow_mode.name(),
+                    t0.elapsed().as_secs_f64() * 1e3,
+                    stats.shadow_planes,
+                    w,
+                    h
+                );
+                for s in &stats.stages {
+                    eprintln!(
+                        "  stage {} {}: {:.3} ms ({} clock)",
+                        s.stage, s.name, s.ms, s.clock
+                    );
+                }
+            }
+            Image::from_pixels(w, h, rgb)?
+        }
         Renderer::Cpu => {
             let t0 = Instant::now();
             let world = World::new(&frame);

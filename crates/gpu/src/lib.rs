@@ -23,3 +23,5 @@ pub use context::{ContextError, ContextOptions, GpuContext, test_context};
 pub use renderer::{FrameStats, RenderError, RenderOptions, Renderer, ShadowMode, StageTime};
 pub use target::{BLEND_ADD, BLEND_SUBTRACT, HdrFormat, HdrTarget, ReadbackError};
 pub use tonemap::ToneMapPass;
+/// The wgpu this crate is built on (for callers that pass wgpu types such as `Backends`).
+pub use wgpu;

@@ -1,0 +1,315 @@
+//! `crepuscular bench SCENE [--size WxH] [--frames N] [--shadow-mode exact|paper] [--json]`
+//! (or `--all`): frame rate and per-stage timings of the GPU renderer — the paper's Tables 1
+//! and 2.
+//!
+//! Each measured frame advances the scene's time by 1/30 s (so moving lights, casters and media
+//! recompute their silhouettes as they would in an animation), after two warm-up frames that
+//! are not counted. A frame's time is wall-clock, from the start of stage 1 on the CPU to the
+//! GPU's completion (the renderer waits for its timestamps, so frames do not overlap). Stages:
+//! 1 silhouettes and 2 shadow planes run on the CPU and are timed on the CPU clock; 3 scene, 4
+//! Γ on lit surfaces and 5 shadow-plane contributions are summed GPU timestamp intervals of
+//! their passes. A stage's share is its time over the sum of the five (so the shares sum to 1;
+//! the frame time also holds uploads and synchronisation, which no stage owns).
+
+use anyhow::{Context, bail};
+use gpu::{ContextOptions, GpuContext, RenderOptions, Renderer, ShadowMode};
+use serde::Serialize;
+
+/// Arguments of `bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A built-in scene name or a scene file; omit with `--all`.
+    pub scene: Option<String>,
+    /// Bench every built-in scene.
+    #[arg(long)]
+    pub all: bool,
+    /// Image size WxH in pixels (default: 800x600, the paper's).
+    #[arg(long, value_parser = crate::render::parse_size)]
+    pub size: Option<(usize, usize)>,
+    /// Measured frames per scene.
+    #[arg(long, default_value_t = 30)]
+    pub frames: u32,
+    /// Shadow-plane mode: exact (per-pixel lists) or paper (sorted planes, stencil rule).
+    #[arg(long, default_value = "exact")]
+    pub shadow_mode: String,
+    /// Print JSON (one object, or an array with --all) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Start time of the animation, seconds.
+    #[arg(long, default_value_t = 0.0)]
+    pub time: f64,
+}
+
+/// One stage of the report.
+#[derive(Serialize, Debug, Clone)]
+pub struct StageReport {
+    /// Stage name.
+    pub name: String,
+    /// Mean milliseconds per frame.
+    pub ms: f64,
+    /// Share of the sum of the stages.
+    pub share: f64,
+    /// "cpu" or "gpu".
+    pub clock: String,
+}
+
+/// The report of one scene.
+#[derive(Serialize, Debug, Clone)]
+pub struct BenchReport {
+    /// Scene name.
+    pub scene: String,
+    /// Frames per second, 1000 / frame_ms_mean.
+    pub fps: f64,
+    /// Mean frame time, ms.
+    pub frame_ms_mean: f64,
+    /// 95th percentile frame time (nearest rank), ms.
+    pub frame_ms_p95: f64,
+    /// The adapter, as wgpu names it.
+    pub adapter: String,
+    /// The five stages.
+    pub stages: Vec<StageReport>,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Measured frames.
+    pub frames: u32,
+    /// `exact` or `paper`.
+    pub shadow_mode: String,
+    /// Shadow planes of the last frame, all lights.
+    pub shadow_planes: usize,
+    /// Triangles drawn.
+    pub triangles: usize,
+}
+
+/// What to measure.
+#[derive(Clone, Copy, Debug)]
+pub struct BenchConfig {
+    /// Image size, pixels.
+    pub size: (u32, u32),
+    /// Measured frames (after two warm-up frames).
+    pub frames: u32,
+    /// Stage-5 mode.
+    pub mode: ShadowMode,
+    /// Time of the first frame, seconds.
+    pub start: f64,
+}
+
+/// Benches one scene (already loaded) on an open context.
+pub fn bench_scene(
+    context: &GpuContext,
+    renderer: &mut Renderer,
+    name: &str,
+    scene: &scene::Scene,
+    config: BenchConfig,
+) -> anyhow::Result<BenchReport> {
+    let BenchConfig {
+        size: (width, height),
+        frames,
+        mode,
+        start,
+    } = config;
+    let options = RenderOptions {
+        shadow_mode: mode,
+        ..RenderOptions::default()
+    };
+    let dt = 1.0 / 30.0;
+    let mut times = Vec::with_capacity(frames as usize);
+    let mut stage_sums = [0.0f64; 5];
+    let mut stage_clock = ["cpu"; 5];
+    let mut have_gpu_stages = true;
+    let mut planes = 0;
+    let mut triangles = 0;
+    for i in 0..frames + 2 {
+        let t = start + f64::from(i) * dt;
+        let frame = scene.frame(t);
+        triangles = frame.triangle_count();
+        let stats = renderer
+            .render_frame(context, &frame, width, height, &options)
+            .with_context(|| format!("rendering {name} at t = {t:.3} s"))?;
+        if i < 2 {
+            continue;
+        }
+        times.push(stats.frame_ms);
+        planes = stats.shadow_planes;
+        if stats.stages.len() < 5 {
+            have_gpu_stages = false;
+        }
+        for s in &stats.stages {
+            let k = s.stage as usize - 1;
+            stage_sums[k] += s.ms;
+            stage_clock[k] = s.clock;
+        }
+    }
+    if !have_gpu_stages {
+        bail!(
+            "adapter '{}' has no timestamp queries inside encoders, so stages 3-5 cannot be timed",
+            context.adapter_description()
+        );
+    }
+    let n = f64::from(frames.max(1));
+    let mean = times.iter().sum::<f64>() / n;
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
+    let rank = ((0.95 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    let p95 = sorted[rank - 1];
+    let total: f64 = stage_sums.iter().sum();
+    let names = [
+        "silhouettes",
+        "shadow planes",
+        "scene",
+        "lit surfaces",
+        "shadow-plane contributions",
+    ];
+    let stages = (0..5)
+        .map(|k| StageReport {
+            name: names[k].to_string(),
+            ms: stage_sums[k] / n,
+            share: if total > 0.0 {
+                stage_sums[k] / total
+            } else {
+                0.2
+            },
+            clock: stage_clock[k].to_string(),
+        })
+        .collect();
+    Ok(BenchReport {
+        scene: name.to_string(),
+        fps: 1000.0 / mean,
+        frame_ms_mean: mean,
+        frame_ms_p95: p95,
+        adapter: context.adapter_description(),
+        stages,
+        width,
+        height,
+        frames,
+        shadow_mode: mode.name().to_string(),
+        shadow_planes: planes,
+        triangles,
+    })
+}
+
+fn print_table(r: &BenchReport) {
+    println!(
+        "{}: {:.2} fps, frame {:.2} ms mean, {:.2} ms p95 ({}x{}, {} frames, {} mode, {} triangles, \
+         {} shadow planes) on {}",
+        r.scene,
+        r.fps,
+        r.frame_ms_mean,
+        r.frame_ms_p95,
+        r.width,
+        r.height,
+        r.frames,
+        r.shadow_mode,
+        r.triangles,
+        r.shadow_planes,
+        r.adapter
+    );
+    for (i, s) in r.stages.iter().enumerate() {
+        println!(
+            "  stage {} {:<28} {:>9.3} ms {:>6.1}%  ({} clock)",
+            i + 1,
+            s.name,
+            s.ms,
+            100.0 * s.share,
+            s.clock
+        );
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let mode = ShadowMode::parse(&args.shadow_mode)?;
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    if !args.time.is_finite() {
+        bail!("--time {} is not a finite number of seconds", args.time);
+    }
+    let names: Vec<String> = match (&args.scene, args.all) {
+        (Some(_), true) => bail!("give a scene or --all, not both"),
+        (None, false) => bail!("give a scene (see `crepuscular scenes`) or --all"),
+        (Some(s), false) => vec![s.clone()],
+        (None, true) => scene::builtin::names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+    };
+    let (w, h) = args.size.unwrap_or((800, 600));
+    let context = GpuContext::new(&ContextOptions::default())
+        .context("`bench` measures the GPU renderer and needs a GPU adapter")?;
+    let mut renderer = Renderer::new(&context);
+    let mut reports = Vec::new();
+    for name in &names {
+        let scene = scene::load(name).with_context(|| format!("cannot load scene '{name}'"))?;
+        let config = BenchConfig {
+            size: (w as u32, h as u32),
+            frames: args.frames,
+            mode,
+            start: args.time,
+        };
+        let report = bench_scene(&context, &mut renderer, &scene.name, &scene, config)?;
+        if !args.json {
+            print_table(&report);
+        }
+        reports.push(report);
+    }
+    for note in renderer.notes() {
+        eprintln!("note: {note}");
+    }
+    if args.json {
+        let text = if args.all {
+            serde_json::to_string_pretty(&reports)?
+        } else {
+            serde_json::to_string_pretty(&reports[0])?
+        };
+        println!("{text}");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn without_an_adapter_render_falls_back_to_the_cpu_renderer() {
+        // A backend set with no adapters: the same path as a machine without a GPU.
+        let options = ContextOptions {
+            backends: gpu::wgpu::Backends::empty(),
+            ..ContextOptions::default()
+        };
+        assert!(crate::render::open_gpu_or_fallback(&options).is_none());
+        let err = GpuContext::new(&options).unwrap_err();
+        assert!(err.to_string().contains("no GPU adapter"), "{err}");
+    }
+
+    #[test]
+    fn report_has_the_issue_fields_and_shares_sum_to_one() {
+        let Some(context) = gpu::test_context() else {
+            return;
+        };
+        let mut renderer = Renderer::new(&context);
+        let scene = scene::builtin::load("stacked-planes").unwrap();
+        let config = BenchConfig {
+            size: (64, 48),
+            frames: 2,
+            mode: ShadowMode::Exact,
+            start: 0.0,
+        };
+        let r = bench_scene(&context, &mut renderer, "stacked-planes", &scene, config).unwrap();
+        assert!(r.fps > 0.0 && r.frame_ms_p95 >= r.frame_ms_mean * 0.5);
+        assert_eq!(r.stages.len(), 5);
+        let sum: f64 = r.stages.iter().map(|s| s.share).sum();
+        // Shares are quotients of the same sum; only f64 rounding separates their sum from 1.
+        assert!((sum - 1.0).abs() < 1e-9, "{sum}");
+        let json: serde_json::Value = serde_json::to_value(&r).unwrap();
+        for key in ["fps", "frame_ms_mean", "frame_ms_p95", "adapter", "stages"] {
+            assert!(json.get(key).is_some(), "missing {key}");
+        }
+        for s in json["stages"].as_array().unwrap() {
+            for key in ["name", "ms", "share"] {
+                assert!(s.get(key).is_some(), "stage missing {key}");
+            }
+        }
+    }
+}

@@ -13,7 +13,7 @@
 //! | `three-media` | Fig. 8b | a box (cube frame) in red, green and blue moving media | 14 424 (14 785) |
 //! | `many-planes` | Fig. 8c | many shadow planes, a moving light changing colour | 21 180 (20 747) |
 //! | `complex` | Fig. 1 | the bunny and procedural geometry, a moving light | 109 670 (107 514) |
-//! | `bunny-fog` | – | the bunny in fog under a soft spot light | 3 686 |
+//! | `bunny-fog` | – | the bunny in fog under a spot light | 3 686 |
 //!
 //! Every scene is 800 × 600 (the paper's size), has a floor to receive shadows and a medium
 //! whose optical depth across the scene is 0.5–1 so that the shafts show.

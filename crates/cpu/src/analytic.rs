@@ -8,13 +8,23 @@
 //! Per pixel and light:
 //! 1. the view ray's crossings with the tile's flip surfaces in front of the visible point P,
 //!    sorted along the ray, each +1 (entering shadow) or −1 (leaving);
-//! 2. the shadow count at P from an exact test — the number of light-facing caster triangles
-//!    crossed by [P, S] (a BVH query, as the GPU's stencil shadow volumes would give), which is
-//!    also the number of shadow volumes containing P, so "shadow in shadow" and a camera inside
-//!    a shadow volume need no special case; for a ray that hits nothing, the count of its point
-//!    at infinity (light-facing caster triangles crossed by the ray from S parallel to ω);
-//! 3. the count walked back from P toward the camera, flipping at each crossing; the lit
-//!    sub-segments are those with count 0;
+//! 2. the shadow count at the ray's far end from an exact test — the number of light-facing
+//!    caster triangles crossed by [X, S] (a BVH query, as the GPU's stencil shadow volumes
+//!    would give), which is also the number of shadow volumes containing X, so "shadow in
+//!    shadow" and a camera inside a shadow volume need no special case. X is a point **of the
+//!    view ray** just in front of P, X = X(x_c) with x_c = L − 10⁻⁹ (1 + |O|∞ + L)
+//!    ([`ShadowWalk::x_count`]), and only crossings with x < x_c are walked, so the end count
+//!    and the crossings describe the same ray. (A point pushed off the ray along P's normal
+//!    is not: shadow planes that meet the surface near P pass between it and the ray. Beside
+//!    a silhouette edge whose back face turns away from the light by a small angle φ, the
+//!    shadow wedge is thinner than a normal offset ε over a band ε / tan φ wide, and there the
+//!    walk reached −1 at the camera: about 100 pixels of `complex` and `many-planes` at
+//!    400 × 300.) For a ray that hits nothing, the count of its point at infinity
+//!    (light-facing caster triangles crossed by the ray from S parallel to ω);
+//! 3. the count walked back toward the camera, flipping at each crossing; the lit sub-segments
+//!    are those with count 0. The walk must arrive at the camera's own exact count; walks that
+//!    do not (or that pass below 0, where the count is clamped) are counted in
+//!    [`AnalyticStats::inconsistent_walks`];
 //! 4. in-scattering Σ over lit sub-segments, per media piece ([`crate::media`]):
 //!    * [`LitIntegration::Direct`] (default): Γ integrated directly over each lit sub-segment,
 //!      which keeps the evaluator's relative accuracy per sub-segment (MATH.md §5);
@@ -43,10 +53,10 @@ use glam::DVec3;
 use rayon::prelude::*;
 use scatter::{ConvexShape, Method, RModel, Segment};
 
-use crate::flips::{Bins, ScreenFrame};
+use crate::flips::{Bins, CameraFlip, ScreenFrame};
 use crate::image::Image;
 use crate::media::{MediumId, Piece};
-use crate::world::{SURFACE_EPS, World};
+use crate::world::{SurfaceHit, World};
 
 /// How lit sub-segments are integrated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -96,6 +106,8 @@ impl Default for AnalyticOptions {
 /// Per-light data prepared once per frame.
 struct LightPrep {
     bins: Bins,
+    /// The exact shadow count of the camera position: where every walk must arrive.
+    camera_count: u32,
     /// Per bounded medium: the constant R of [`BoundedModel::ConstantR`] (None: per ray).
     constant_r: Vec<Option<f64>>,
 }
@@ -107,9 +119,97 @@ pub struct AnalyticStats {
     pub flip_surfaces: usize,
     /// (tile, surface) pairs after binning, over all lights.
     pub bin_entries: usize,
-    /// Pixels × lights where walking the count back reached a negative count (a numerical
-    /// inconsistency between the crossings and the exact test; the count is clamped to 0).
+    /// Pixel-light walks performed (pixels whose ray meets a medium, times lights).
+    pub walks: usize,
+    /// Pixel-light walks whose count, walked back from the far end, did not arrive at the
+    /// camera's exact count ([`World::shadow_count`] at O) or passed below 0 on the way (where
+    /// it is clamped to 0): the crossings and the exact end count disagree. Exact arithmetic
+    /// gives none; in f64 it takes a ray within rounding of a shadow plane's edge line (through
+    /// a silhouette vertex or along a silhouette edge) or of a caster's edge. None in 69.4
+    /// million walks (every built-in scene at 1600 × 1200 and 1280 × 720, frame times 0, 1.3,
+    /// 2.7 and 5.1 s), i.e. below 0.05 per million; `tests/walk_consistency.rs` checks 400 × 300.
     pub inconsistent_walks: usize,
+}
+
+impl AnalyticStats {
+    /// A one-line note on inconsistent walks for a user, or `None` when there were none.
+    pub fn note(&self) -> Option<String> {
+        (self.inconsistent_walks > 0).then(|| {
+            format!(
+                "{} of {} pixel-light walks ({:.1} per million) did not arrive at the camera's \
+                 exact shadow count (rays within f64 rounding of a shadow-plane or caster edge); \
+                 their counts were clamped at 0",
+                self.inconsistent_walks,
+                self.walks,
+                1e6 * self.inconsistent_walks as f64 / self.walks.max(1) as f64
+            )
+        })
+    }
+}
+
+/// Relative distance, in units of 1 + |O|∞ + L, by which the walk's count point stands in
+/// front of the visible point on the view ray. Any point of [O, P) is exact in exact
+/// arithmetic; the back-off only has to clear the rounding of the hit distance L and of
+/// O + xω (a few 10⁻¹⁶ of the same scale, divided by the cosine of the ray's incidence), so
+/// 10⁻⁹ holds down to incidences within 10⁻⁶ of grazing, while the sliver (x_c, L) it takes
+/// out of the walk is 10⁻⁹ of the ray.
+const COUNT_BACKOFF: f64 = 1e-9;
+
+/// The shadow count along one view ray for one light, ready to walk (steps 1–3 of the module
+/// doc).
+#[derive(Clone, Debug, Default)]
+pub struct ShadowWalk {
+    /// Crossings (x, s) of the ray with the flip surfaces, 0 < x < [`ShadowWalk::x_count`],
+    /// ascending; s = +1 where the ray enters a shadow volume (walking away from the camera),
+    /// −1 where it leaves one.
+    pub crossings: Vec<(f64, i32)>,
+    /// Distance along the ray of the point whose count is known exactly: just in front of the
+    /// visible point (see the module doc), or ∞ for a ray that hits nothing.
+    pub x_count: f64,
+    /// The exact shadow count at that point (at the ray's point at infinity for a miss).
+    pub end_count: u32,
+}
+
+impl ShadowWalk {
+    /// The count the walk arrives at by the camera, end_count − Σ s (not clamped). It equals
+    /// the camera's exact count when the crossings and the end count agree.
+    pub fn camera_count(&self) -> i64 {
+        i64::from(self.end_count) - self.crossings.iter().map(|c| i64::from(c.1)).sum::<i64>()
+    }
+}
+
+/// Steps 1–2 of the module doc for light `light` and the view ray `o + x·w` (|w| = 1) whose
+/// first drawn surface is `hit`: the crossings with `flips` (prepared for rays from `o`, e.g.
+/// a pixel's [`Bins::at`] list) and the exact count at the ray's far end, into `out`.
+pub fn shadow_walk(
+    world: &World,
+    light: usize,
+    flips: &[CameraFlip],
+    o: DVec3,
+    w: DVec3,
+    hit: Option<&SurfaceHit>,
+    out: &mut ShadowWalk,
+) {
+    match hit {
+        Some(h) => {
+            let back = (COUNT_BACKOFF * (1.0 + o.abs().max_element() + h.t)).min(0.5 * h.t);
+            out.x_count = h.t - back;
+            out.end_count = world.shadow_count(light, o + out.x_count * w);
+        }
+        None => {
+            out.x_count = f64::INFINITY;
+            out.end_count = world.shadow_count_at_infinity(light, w);
+        }
+    }
+    out.crossings.clear();
+    for flip in flips {
+        if let Some((xc, sign)) = flip.crossing(w)
+            && xc < out.x_count
+        {
+            out.crossings.push((xc, sign));
+        }
+    }
+    out.crossings.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
 }
 
 /// Renders `world` at `width` × `height` with the analytic method (an empty size gives an
@@ -131,42 +231,64 @@ pub fn render(
             stats.flip_surfaces += flips.len();
             let bins = Bins::new(&screen, &flips, options.tile);
             stats.bin_entries += bins.entries();
+            let camera_count = world.shadow_count(li, screen.origin);
             let constant_r = world
                 .media
                 .bounded
                 .iter()
                 .map(|b| volume_mean_r(&b.shape, world.lights[li].position))
                 .collect();
-            LightPrep { bins, constant_r }
+            LightPrep {
+                bins,
+                camera_count,
+                constant_r,
+            }
         })
         .collect();
-    let rows: Vec<(Vec<[f32; 3]>, usize)> = (0..height)
+    let rows: Vec<(Vec<[f32; 3]>, WalkTally)> = (0..height)
         .into_par_iter()
         .map(|y| {
             let mut scratch = Scratch::default();
-            let mut bad = 0;
+            let mut tally = WalkTally::default();
             let row = (0..width)
                 .map(|x| {
-                    let (l, b) = pixel(world, &preps, x, y, width, height, options, &mut scratch);
-                    bad += b;
+                    let l = pixel(
+                        world,
+                        &preps,
+                        x,
+                        y,
+                        width,
+                        height,
+                        options,
+                        &mut scratch,
+                        &mut tally,
+                    );
                     l.map(|v| v as f32)
                 })
                 .collect();
-            (row, bad)
+            (row, tally)
         })
         .collect();
     let mut image = Image::new(width, height);
-    for (y, (row, bad)) in rows.into_iter().enumerate() {
+    for (y, (row, tally)) in rows.into_iter().enumerate() {
         image.rgb[y * width..(y + 1) * width].copy_from_slice(&row);
-        stats.inconsistent_walks += bad;
+        stats.walks += tally.walks;
+        stats.inconsistent_walks += tally.inconsistent;
     }
     (image, stats)
 }
 
 #[derive(Default)]
 struct Scratch {
-    crossings: Vec<(f64, i32)>,
+    walk: ShadowWalk,
     lit: Vec<(f64, f64)>,
+}
+
+/// Walks done and walks found inconsistent, per row.
+#[derive(Default)]
+struct WalkTally {
+    walks: usize,
+    inconsistent: usize,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -179,7 +301,8 @@ fn pixel(
     height: usize,
     options: &AnalyticOptions,
     scratch: &mut Scratch,
-) -> ([f64; 3], usize) {
+    tally: &mut WalkTally,
+) -> [f64; 3] {
     let ray = world
         .camera
         .primary_ray(x as u32, y as u32, width as u32, height as u32);
@@ -196,31 +319,14 @@ fn pixel(
         }
     }
     if pieces.is_empty() {
-        return (l, 0);
+        return l;
     }
-    let mut bad = 0;
     for (li, light) in world.lights.iter().enumerate() {
         let s = light.position;
         let prep = &preps[li];
-        // 1. crossings in front of the visible point.
-        let crossings = &mut scratch.crossings;
-        crossings.clear();
-        for flip in prep.bins.at(x, y) {
-            if let Some((xc, sign)) = flip.crossing(w)
-                && xc < x_end
-            {
-                crossings.push((xc, sign));
-            }
-        }
-        crossings.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        // 2. the count at the far end.
-        let end_count = match &hit {
-            Some(h) => {
-                let eps = SURFACE_EPS * (1.0 + h.point.abs().max_element());
-                world.shadow_count(li, h.point + eps * h.normal)
-            }
-            None => world.shadow_count_at_infinity(li, w),
-        } as i64;
+        // 1–2. crossings in front of the count point, and the exact count there.
+        let walk = &mut scratch.walk;
+        shadow_walk(world, li, prep.bins.at(x, y), o, w, hit.as_ref(), walk);
         // 3. walk back to the camera: lit intervals.
         let x_far = if hit.is_some() {
             x_end
@@ -229,21 +335,26 @@ fn pixel(
         };
         let lit = &mut scratch.lit;
         lit.clear();
-        let mut count = end_count;
+        let mut count = i64::from(walk.end_count);
         let mut upper = x_far;
-        for &(xc, sign) in crossings.iter().rev() {
+        let mut negative = false;
+        for &(xc, sign) in walk.crossings.iter().rev() {
             if count == 0 && upper > xc {
                 lit.push((xc, upper));
             }
             count -= i64::from(sign);
             if count < 0 {
                 count = 0;
-                bad += 1;
+                negative = true;
             }
             upper = xc;
         }
         if count == 0 && upper > 0.0 {
             lit.push((0.0, upper));
+        }
+        tally.walks += 1;
+        if negative || walk.camera_count() != i64::from(prep.camera_count) {
+            tally.inconsistent += 1;
         }
         if lit.is_empty() {
             continue;
@@ -308,7 +419,7 @@ fn pixel(
             }
         }
     }
-    (l, bad)
+    l
 }
 
 /// Which evaluation a piece needs for one light.

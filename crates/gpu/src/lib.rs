@@ -1,17 +1,38 @@
 //! The wgpu real-time renderer of crepuscular: atmospheric single scattering with exact
 //! volumetric shadows (Biri, Arquès & Michelin, WSCG 2006), in HDR float targets.
 //!
+//! ```no_run
+//! let context = gpu::GpuContext::new(&gpu::ContextOptions::default())?; // or fall back to cpu
+//! let frame = scene::builtin::load("sphere-spot")?.frame(0.0);
+//! let mut renderer = gpu::Renderer::new(&context);
+//! let (linear_rgb, stats) =
+//!     renderer.render(&context, &frame, 800, 600, &gpu::RenderOptions::default())?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! The image is the radiance model of crates/cpu (its crate documentation), which the tests
+//! hold the GPU to (relative RMSE ≤ 1% on every built-in scene). For a window, render with
+//! [`Renderer::render_frame`] and draw [`Renderer::hdr_target`] to the surface with
+//! [`ToneMapPass`].
+//!
+//! Adapter notes: lavapipe (Mesa 22.3) crashes in `vkCmdBeginDebugUtilsLabelEXT` when a debug
+//! group is pushed on an encoder that also writes timestamps, so the renderer labels its passes
+//! and resources but pushes no encoder debug groups. Vulkan lets `atan2` be 4096 ulp off and
+//! `sin` 2⁻¹¹ absolute; the Γ evaluators use their own (`gamma.wgsl`).
+//!
 //! Modules:
 //! * [`context`]: instance/adapter/device with a forced-backend option and a clear error when
 //!   no adapter exists.
 //! * [`gamma`]: Γ in WGSL (`gl16`, `gl8`, `taylor4`, bounded `gl16`) with constants generated
 //!   from crepuscular-scatter, and a compute pass evaluating it for a batch of segments.
 //! * [`frame_data`]: the GPU twins of the frame (camera, media, lights, materials) and the CPU
-//!   stages 1–2 (silhouettes, shadow planes, caps, paper order and meshing).
+//!   stages 1–2 (silhouettes, shadow planes, caps, the paper's order).
 //! * [`renderer`]: the per-frame pipeline (stages 3–5), exact and paper shadow modes, timings.
 //! * [`target`]: HDR float targets (`Rgba32Float` where blendable, else `Rgba16Float`), the
 //!   add/subtract blend states, linear readback.
 //! * [`tonemap`]: the display transform (exposure, ACES/Reinhard/clamp, sRGB) as a GPU pass.
+//! * [`shaders`]: every WGSL source as compiled, for validation.
+
 pub mod context;
 pub mod frame_data;
 pub mod gamma;

@@ -1,9 +1,11 @@
 // Stage 5, paper mode (Biri et al. 2006, §5.1.4–5.1.5): the flip surfaces drawn back to front
 // in the paper's order (ascending cos(S→O, S→M)), Γ(O→X) evaluated per fragment at the pixel
 // ray's crossing with the surface; front-facing fragments add, back-facing ones subtract, and
-// the stencil rule (front faces pass where the stencil is 1, back
-// faces where it is 0; front faces always decrement it, back faces always increment it, so
-// the stencil follows the shadow count toward the camera) removes shadows in shadows.
+// the stencil rule (front faces pass where the stencil is 1, back faces where it is 0) removes
+// shadows in shadows; front faces then decrement the count and back faces increment it. A
+// fragment that fails the stencil test never reaches the depth test, so hidden fragments (behind
+// the visible point) are discarded here, before the stencil operations, instead of by the depth
+// test (the problem of the paper's §5.1.5).
 // Compiled after the scatter prelude, gamma.wgsl, world.wgsl and passes.wgsl.
 
 struct PaperVarying {
@@ -28,9 +30,12 @@ fn fs_paper(in: PaperVarying, @builtin(front_facing) front: bool) -> @location(0
     let o = camera_pos();
     let n = in.plane.xyz;
     let denom = dot(n, s.dir);
-    var t = 0.0;
-    if denom != 0.0 {
-        t = clamp((in.plane.w - dot(n, o)) / denom, 0.0, s.x_end);
+    if denom == 0.0 {
+        discard;
+    }
+    let t = (in.plane.w - dot(n, o)) / denom;
+    if !(t > 0.0 && t < s.x_end) {
+        discard;
     }
     let pieces = view_pieces(o, s.dir, t);
     let gamma = inscatter_upto(pieces, t, o, s.dir, light);

@@ -231,11 +231,14 @@ const STENCIL_LIT: wgpu::StencilState = wgpu::StencilState {
     write_mask: 0,
 };
 
-/// The paper's stencil rule (§5.1.5), reference 1, drawn back to front: a front-facing plane
-/// (entering shadow away from the camera) contributes where the count behind it is 1 and then
-/// decrements; a back-facing plane contributes where the count is 0 (1 > 0, `Greater`) and
-/// then increments; both update the stencil whether or not their test passed, and neither
-/// where the depth test fails (behind the visible point).
+/// The paper's stencil rule (§5.1.5), reference 1, surfaces drawn back to front: a
+/// front-facing plane (entering shadow away from the camera) contributes where the count behind
+/// it is 1 and a back-facing plane where it is 0 (1 > 0, `Greater`); whether or not its test
+/// passed, a front face then decrements the count and a back face increments it, so the
+/// stencil follows the shadow count toward the camera. Only surfaces in front of the visible
+/// point may count: a fragment failing the stencil test never reaches the depth test (the
+/// problem the paper describes in §5.1.5), so `fs_paper` discards hidden fragments itself and
+/// the fixed-function depth test is off.
 const STENCIL_PAPER: wgpu::StencilState = wgpu::StencilState {
     front: wgpu::StencilFaceState {
         compare: wgpu::CompareFunction::Equal,
@@ -653,7 +656,7 @@ impl Renderer {
             fs: Some("fs_paper"),
             buffers: &flip_buffers,
             targets: &add,
-            depth_compare: DEPTH_IN_FRONT,
+            depth_compare: wgpu::CompareFunction::Always,
             depth_write: false,
             stencil: STENCIL_PAPER,
             layouts: &[&world_layout, &gbuffer_layout],
@@ -1240,11 +1243,11 @@ impl Renderer {
                         multiview_mask: None,
                     });
                     if let Some(buffer) = paper {
-                        pass.set_pipeline(&self.paper);
                         pass.set_bind_group(0, &world_group, &offset);
                         pass.set_bind_group(1, &t.gbuffer_group, &[]);
                         pass.set_stencil_reference(1);
                         pass.set_vertex_buffer(0, buffer.slice(..));
+                        pass.set_pipeline(&self.paper);
                         pass.draw(0..lg.paper.len() as u32, 0..1);
                     }
                 }

@@ -115,6 +115,12 @@ fn builtin_scenes_exact_mode_match_the_analytic_cpu_renderer() {
         if e.is_nan() || e > 0.01 {
             failures.push(format!("{name}: {e:.4}"));
         }
+        // Where the paper's assumptions hold — one convex caster under a spot, so along every
+        // view ray the per-edge order of §5.1.4 is the per-pixel order — paper mode is the exact
+        // method and is held to the same bound. (Measured 1e−5; other scenes: 0.1–4%, printed.)
+        if *name == "sphere-spot" && (p.is_nan() || p > 0.01) {
+            failures.push(format!("{name} paper mode: {p:.4}"));
+        }
     }
     assert!(failures.is_empty(), "exact mode above 1%: {failures:?}");
 }

@@ -18,8 +18,8 @@
 //!    is not: shadow planes that meet the surface near P pass between it and the ray. Beside
 //!    a silhouette edge whose back face turns away from the light by a small angle φ, the
 //!    shadow wedge is thinner than a normal offset ε over a band ε / tan φ wide, and there the
-//!    walk reached −1 at the camera: about 100 pixels of `complex` and `many-planes` at
-//!    400 × 300.) For a ray that hits nothing, the count of its point at infinity
+//!    walk arrived at the camera one below the camera's own count: about 100 pixels of
+//!    `complex` and `many-planes` at 400 × 300.) For a ray that hits nothing, the count of its point at infinity
 //!    (light-facing caster triangles crossed by the ray from S parallel to ω);
 //! 3. the count walked back toward the camera, flipping at each crossing; the lit sub-segments
 //!    are those with count 0. The walk must arrive at the camera's own exact count; walks that

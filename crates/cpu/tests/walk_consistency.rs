@@ -8,7 +8,8 @@
 //! P lies on a back face just past a silhouette edge (the terminator of a column, a pillar, a
 //! sphere), where the shadow wedge between that face and the edge's shadow plane is thinner
 //! than ε, so the pushed point was on the lit side of a plane the ray had crossed, and the
-//! walk reached −1 at the camera.
+//! walk arrived at the camera one below the camera's count (−1 for a lit camera; the cameras
+//! of `complex` and `many-planes` are inside a column's shadow volume, count 1).
 
 use crepuscular_cpu::analytic::{self, AnalyticOptions, ShadowWalk};
 use crepuscular_cpu::flips::{Bins, ScreenFrame};

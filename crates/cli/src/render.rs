@@ -231,11 +231,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             for note in &world.notes {
                 eprintln!("note: {note}");
             }
-            if stats.inconsistent_walks > 0 {
-                eprintln!(
-                    "note: {} pixel-light walks reached a negative shadow count (clamped)",
-                    stats.inconsistent_walks
-                );
+            if let Some(note) = stats.note() {
+                eprintln!("note: {note}");
             }
             if args.timings {
                 eprintln!(

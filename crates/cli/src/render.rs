@@ -271,5 +271,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     write_image(&args.output, &image, &frame.tone_mapping)?;
+    let by = match (renderer, gpu_context.as_ref()) {
+        (Renderer::Gpu, Some(context)) => format!(
+            "the gpu renderer ({}, {} shadow planes)",
+            context.adapter_description(),
+            shadow_mode.name()
+        ),
+        (Renderer::Reference, _) => "the reference renderer".to_string(),
+        _ => "the analytic CPU renderer".to_string(),
+    };
+    eprintln!("wrote {} ({w}x{h}) with {by}", args.output.display());
     Ok(())
 }

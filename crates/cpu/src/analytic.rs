@@ -56,7 +56,7 @@ use scatter::{ConvexShape, Method, RModel, Segment};
 use crate::flips::{Bins, CameraFlip, ScreenFrame};
 use crate::image::Image;
 use crate::media::{MediumId, Piece};
-use crate::world::{SurfaceHit, World};
+use crate::world::{PixelRay, SurfaceHit, World};
 
 /// How lit sub-segments are integrated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -303,21 +303,14 @@ fn pixel(
     scratch: &mut Scratch,
     tally: &mut WalkTally,
 ) -> [f64; 3] {
-    let ray = world
-        .camera
-        .primary_ray(x as u32, y as u32, width as u32, height as u32);
-    let (o, w) = (ray.origin, ray.direction);
-    let hit = world.closest_hit(o, w);
-    let x_end = hit.map_or(f64::INFINITY, |h| h.t);
-    let pieces = world.view_pieces(o, w, x_end);
-    let mut l = world.ambient_fog(&pieces);
-    if let Some(hit) = &hit {
-        let surf = world.surface_radiance(hit, w);
-        let tau = World::view_depth(&pieces, &world.media);
-        for c in 0..3 {
-            l[c] += surf[c] * (-tau[c]).exp();
-        }
-    }
+    let PixelRay {
+        origin: o,
+        dir: w,
+        hit,
+        x_end,
+        pieces,
+        base: mut l,
+    } = world.pixel_ray(x, y, width, height);
     if pieces.is_empty() {
         return l;
     }

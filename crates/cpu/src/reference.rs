@@ -41,7 +41,7 @@ use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 
 use crate::image::Image;
-use crate::world::World;
+use crate::world::{PixelRay, World};
 
 /// Options of the reference renderer.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -136,21 +136,13 @@ fn pixel(
     spp: u32,
     rng: &mut Pcg64Mcg,
 ) -> ([f64; 3], [f64; 3]) {
-    let ray = world
-        .camera
-        .primary_ray(x as u32, y as u32, width as u32, height as u32);
-    let (o, w) = (ray.origin, ray.direction);
-    let hit = world.closest_hit(o, w);
-    let x_end = hit.map_or(f64::INFINITY, |h| h.t);
-    let pieces = world.view_pieces(o, w, x_end);
-    let mut l = world.ambient_fog(&pieces);
-    if let Some(hit) = &hit {
-        let surf = world.surface_radiance(hit, w);
-        let tau = World::view_depth(&pieces, &world.media);
-        for c in 0..3 {
-            l[c] += surf[c] * (-tau[c]).exp();
-        }
-    }
+    let PixelRay {
+        origin: o,
+        dir: w,
+        pieces,
+        base: mut l,
+        ..
+    } = world.pixel_ray(x, y, width, height);
     let mut var = [0.0; 3];
     let strata = (spp / 2) as usize;
     for (li, light) in world.lights.iter().enumerate() {

@@ -299,6 +299,54 @@ impl World {
             }
         }
     }
+
+    /// The primary ray through the centre of pixel (x, y) of a width×height image and what both
+    /// renderers compute first along it: the visible hit, the media pieces up to it, and the
+    /// closed-form terms of the radiance model (ambient fog plus the attenuated surface
+    /// radiance). The in-scattering sum is each renderer's own.
+    pub fn pixel_ray(&self, x: usize, y: usize, width: usize, height: usize) -> PixelRay {
+        let ray = self
+            .camera
+            .primary_ray(x as u32, y as u32, width as u32, height as u32);
+        let (origin, dir) = (ray.origin, ray.direction);
+        let hit = self.closest_hit(origin, dir);
+        let x_end = hit.map_or(f64::INFINITY, |h| h.t);
+        let pieces = self.view_pieces(origin, dir, x_end);
+        let mut base = self.ambient_fog(&pieces);
+        if let Some(hit) = &hit {
+            let surf = self.surface_radiance(hit, dir);
+            let tau = World::view_depth(&pieces, &self.media);
+            for c in 0..3 {
+                base[c] += surf[c] * (-tau[c]).exp();
+            }
+        }
+        PixelRay {
+            origin,
+            dir,
+            hit,
+            x_end,
+            pieces,
+            base,
+        }
+    }
+}
+
+/// A pixel's primary ray with its hit, media pieces and closed-form radiance terms
+/// ([`World::pixel_ray`]).
+#[derive(Debug)]
+pub struct PixelRay {
+    /// Camera position O.
+    pub origin: DVec3,
+    /// Unit view direction ω.
+    pub dir: DVec3,
+    /// The visible surface point, if any.
+    pub hit: Option<SurfaceHit>,
+    /// Distance to the hit, or infinity when the ray hits nothing.
+    pub x_end: f64,
+    /// The media pieces along [0, x_end], each with the optical depth in front of it.
+    pub pieces: Vec<(Piece, [f64; 3])>,
+    /// Ambient fog plus the surface radiance attenuated along the view ray.
+    pub base: [f64; 3],
 }
 
 impl World {

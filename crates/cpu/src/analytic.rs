@@ -30,6 +30,28 @@
 //!      which keeps the evaluator's relative accuracy per sub-segment (MATH.md §5);
 //!    * [`LitIntegration::Differences`]: the paper's sum of differences Σ s_k Γ(x_entry → X_k).
 //!
+//! **Soft spots** (`soft_edge` > 0; the emission model of the crate documentation): the
+//! light emits I · f(w) with f = `scene::FrameSpot::falloff`, 1 inside the inner cone
+//! (cos = `cos_inner`), 0 outside the outer cone (cos = `cos_half_angle`), a smoothstep on the
+//! cosine between. Each lit sub-segment [a, b] of a piece is split at the view line's
+//! crossings with the two circular cones (`scene::FrameSpot::cone_crossings`: roots of a
+//! quadratic in x, front nappe only), and each sub-piece is sorted by the direction from S to
+//! its midpoint:
+//! * inside the inner cone (midpoint cosine ≥ `cos_inner`): f = 1, the evaluator above, in
+//!   either [`LitIntegration`] mode (with `Differences`, Γ(x_a → hi) − Γ(x_a → lo) from the
+//!   piece's start x_a, which counts the band only in both terms, so it cancels);
+//! * outside the outer cone (midpoint cosine < `cos_half_angle`): nothing — these are the
+//!   slivers between the circular cone and the polygonal cone mesh that V_S follows;
+//! * in the band: Gauss–Legendre in the φ-form (16 nodes; 8 for `gl8`/`gl8-f32`) with f at
+//!   every node and the exact optical depths of the general case below, for every mode,
+//!   evaluator and [`BoundedModel`] (the band is integrated directly, never by
+//!   differences, and with exact light paths even under `ConstantR`).
+//!
+//! f is smooth within each sub-piece (the smoothstep is a polynomial of the cosine, and the
+//! cosine is smooth along the ray), so the band keeps GL's accuracy. The surface term is
+//! multiplied by f(P) ([`World::surface_radiance`]). Hard spots (`soft_edge` = 0) are not
+//! split: their boundary is the cone mesh alone.
+//!
 //! Γ comes from `scatter` with the selected [`scatter::Method`] (`gl16` by default, `taylor4`
 //! for the paper's fidelity):
 //! * a global-medium piece whose light paths meet no bounded medium: `scatter::gamma`, times
@@ -282,6 +304,8 @@ pub fn render(
 struct Scratch {
     walk: ShadowWalk,
     lit: Vec<(f64, f64)>,
+    /// A soft spot's cone crossings along the view ray (inner and outer cones), ascending.
+    cuts: Vec<f64>,
 }
 
 /// Walks done and walks found inconsistent, per row.
@@ -353,6 +377,15 @@ fn pixel(
             continue;
         }
         lit.reverse();
+        // A soft spot: where the view line crosses its inner and outer circular cones.
+        let cuts = &mut scratch.cuts;
+        cuts.clear();
+        if let Some(spot) = &light.soft_spot {
+            for cos in [spot.cos_inner, spot.cos_half_angle] {
+                cuts.extend_from_slice(spot.cone_crossings(s, cos, o, w).as_slice());
+            }
+            cuts.sort_unstable_by(f64::total_cmp);
+        }
         // 4. Γ over the lit parts of each piece.
         for (piece, tau_front) in &pieces {
             let Some(medium) = world.media.medium(piece.medium) else {
@@ -383,28 +416,32 @@ fn pixel(
             };
             let sigma_s = medium.sigma_s();
             let mut g = [0.0; 3];
-            match options.lit {
-                LitIntegration::Direct => {
-                    for &(a, b) in lit.iter() {
-                        let (a, b) = (a.max(pa), b.min(pb));
-                        if b > a {
-                            let v = ctx.gamma(a, b);
+            for &(a, b) in lit.iter() {
+                let (a, b) = (a.max(pa), b.min(pb));
+                if !(b > a) {
+                    continue;
+                }
+                let Some(spot) = &light.soft_spot else {
+                    ctx.add_lit(options.lit, a, b, &mut g);
+                    continue;
+                };
+                // 4'. A soft spot: split [a, b] at the cone crossings and sort each sub-piece
+                // by its midpoint's direction from S.
+                let mut lo = a;
+                for hi in cuts.iter().copied().filter(|&x| x > a && x < b).chain([b]) {
+                    if hi > lo {
+                        let mid = o + 0.5 * (lo + hi) * w;
+                        let cos_mid = (mid - s).normalize_or_zero().dot(spot.direction);
+                        if cos_mid >= spot.cos_inner {
+                            ctx.add_lit(options.lit, lo, hi, &mut g);
+                        } else if cos_mid >= spot.cos_half_angle {
+                            let v = ctx.gl_phi(lo, hi, Some(spot));
                             for c in 0..3 {
                                 g[c] += v[c];
                             }
                         }
                     }
-                }
-                LitIntegration::Differences => {
-                    for &(a, b) in lit.iter() {
-                        let (a, b) = (a.max(pa), b.min(pb));
-                        if b > a {
-                            let (gb, ga) = (ctx.gamma(pa, b), ctx.gamma(pa, a));
-                            for c in 0..3 {
-                                g[c] += gb[c] - ga[c];
-                            }
-                        }
-                    }
+                    lo = hi;
                 }
             }
             for c in 0..3 {
@@ -469,6 +506,26 @@ struct PieceCtx<'a> {
 }
 
 impl PieceCtx<'_> {
+    /// Adds the lit sub-segment [a, b] (full emission) to `g` the way `lit` says: Γ over
+    /// [a, b] directly, or the difference Γ(x_a → b) − Γ(x_a → a) from the piece's start.
+    fn add_lit(&self, lit: LitIntegration, a: f64, b: f64, g: &mut [f64; 3]) {
+        match lit {
+            LitIntegration::Direct => {
+                let v = self.gamma(a, b);
+                for c in 0..3 {
+                    g[c] += v[c];
+                }
+            }
+            LitIntegration::Differences => {
+                let x_a = self.piece.x_a;
+                let (gb, ga) = (self.gamma(x_a, b), self.gamma(x_a, a));
+                for c in 0..3 {
+                    g[c] += gb[c] - ga[c];
+                }
+            }
+        }
+    }
+
     /// ∫_a^b p V... without σs I: per channel, with the view transmittance from the camera.
     fn gamma(&self, a: f64, b: f64) -> [f64; 3] {
         let medium = self
@@ -528,41 +585,59 @@ impl PieceCtx<'_> {
                     out[c] = g * (-self.tau_front[c]).exp();
                 }
             }
-            Kind::General => {
-                let (nodes, weights): (&[f64], &[f64]) =
-                    if matches!(self.method, Method::Gl8 | Method::Gl8F32) {
-                        (
-                            &scatter::constants::GL8_NODES,
-                            &scatter::constants::GL8_WEIGHTS,
-                        )
-                    } else {
-                        (
-                            &scatter::constants::GL16_NODES,
-                            &scatter::constants::GL16_WEIGHTS,
-                        )
-                    };
-                let seg = Segment::new(0.0, self.o, self.w, a, b, self.s);
-                if !(seg.delta > 0.0) {
-                    return out;
-                }
-                let half = 0.5 * seg.delta;
-                for (&xn, &wt) in nodes.iter().zip(weights) {
-                    let phi = seg.phi_b + half * (1.0 + xn);
-                    let x = (seg.d + seg.h / phi.tan()).clamp(a, b);
-                    let point = self.o + x * self.w;
-                    let (sh, _) = (0.5 * phi).sin_cos();
-                    let wgt = sh * sh;
-                    let p = phase.eval_w(wgt, 1.0 - wgt);
-                    let tau_s = self.world.media.optical_depth(point, self.s);
-                    for c in 0..3 {
-                        let tau_o = self.tau_front[c] + kt[c] * (x - self.piece.x_a);
-                        out[c] += wt * p * (-(tau_s[c] + tau_o)).exp();
-                    }
-                }
-                for v in &mut out {
-                    *v *= half / seg.h;
-                }
+            Kind::General => return self.gl_phi(a, b, None),
+        }
+        out
+    }
+
+    /// Gauss–Legendre in the φ-form over [a, b] (16 nodes; 8 for `gl8` and `gl8-f32`) with the
+    /// exact optical depth of the light path through every medium at every node, times the
+    /// emission factor of `spot` at every node when given (a soft spot's band), per channel,
+    /// with the view transmittance from the camera; without σs I.
+    fn gl_phi(&self, a: f64, b: f64, spot: Option<&scene::FrameSpot>) -> [f64; 3] {
+        let medium = self
+            .world
+            .media
+            .medium(self.piece.medium)
+            .expect("pieces carry a medium");
+        let (kt, phase) = (medium.kt(), medium.phase());
+        let mut out = [0.0; 3];
+        let (nodes, weights): (&[f64], &[f64]) =
+            if matches!(self.method, Method::Gl8 | Method::Gl8F32) {
+                (
+                    &scatter::constants::GL8_NODES,
+                    &scatter::constants::GL8_WEIGHTS,
+                )
+            } else {
+                (
+                    &scatter::constants::GL16_NODES,
+                    &scatter::constants::GL16_WEIGHTS,
+                )
+            };
+        let seg = Segment::new(0.0, self.o, self.w, a, b, self.s);
+        if !(seg.delta > 0.0) {
+            return out;
+        }
+        let half = 0.5 * seg.delta;
+        for (&xn, &wt) in nodes.iter().zip(weights) {
+            let phi = seg.phi_b + half * (1.0 + xn);
+            let x = (seg.d + seg.h / phi.tan()).clamp(a, b);
+            let point = self.o + x * self.w;
+            let emission = spot.map_or(1.0, |sp| sp.falloff((point - self.s).normalize_or_zero()));
+            if !(emission > 0.0) {
+                continue;
             }
+            let (sh, _) = (0.5 * phi).sin_cos();
+            let wgt = sh * sh;
+            let p = phase.eval_w(wgt, 1.0 - wgt);
+            let tau_s = self.world.media.optical_depth(point, self.s);
+            for c in 0..3 {
+                let tau_o = self.tau_front[c] + kt[c] * (x - self.piece.x_a);
+                out[c] += wt * emission * p * (-(tau_s[c] + tau_o)).exp();
+            }
+        }
+        for v in &mut out {
+            *v *= half / seg.h;
         }
         out
     }

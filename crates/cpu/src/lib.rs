@@ -12,7 +12,7 @@
 //!
 //! ```text
 //! L = L_surface(P) · T(O, P)
-//!   + Σ_lights Σ_pieces  σs I ∫_piece p(cos α) V_S(X) T(S, X) T(O, X) / r(X)² dx
+//!   + Σ_lights Σ_pieces  σs I ∫_piece f(X) p(cos α) V_S(X) T(S, X) T(O, X) / r(X)² dx
 //!   + Σ_pieces  A · T(O, X(x_a)) · (1 − e^{−kt (x_b − x_a)})
 //! ```
 //!
@@ -29,17 +29,22 @@
 //! * **Visibility** V_S(X) ∈ {0, 1}: 1 when the segment [X, S] hits no shadow caster of that
 //!   light. Casters are the objects with `casts_shadow` plus, for a spot light, its open-cone
 //!   caster mesh.
-//! * **Spot lights** are the paper's: a point light inside an open cone (its rim is the
-//!   silhouette, §6 of the paper). The spot's boundary *is* the cone mesh, through V_S, in both
-//!   CPU renderers (the analytic one through the cone's shadow planes, the reference through
-//!   its BVH shadow rays). The circular cone test and the soft edge of `scene::FrameSpot` are
-//!   not applied: a soft edge is not representable by shadow planes, and the circular test
-//!   differs from the polygonal cone by slivers. A spot's soft edge is therefore ignored by the
-//!   CPU renderers (it is reported by [`World::notes`]).
+//! * **Emission** f(X) ∈ [0, 1]: a light emits I · f toward the unit direction w of S→X
+//!   ([`world::WorldLight::emission_toward`]). f = 1 for point lights and for hard spots
+//!   (`soft_edge` = 0): a hard spot is the paper's, a point light inside an open cone (its rim
+//!   is the silhouette, §6 of the paper), and its boundary *is* the cone mesh, through V_S, in
+//!   both CPU renderers (the analytic one through the cone's shadow planes, the reference
+//!   through its BVH shadow rays) — exactly that polygonal cone, no circular test. A spot with
+//!   a soft edge keeps the same V_S and adds f = `scene::FrameSpot::falloff(w)`: 1 inside the
+//!   inner cone of half-angle `cone_angle − soft_edge`, a smoothstep on the cosine down to 0
+//!   at the circular cone of `cone_angle`, 0 outside it. f multiplies both the surface
+//!   irradiance and the in-scattering integrand, and since it vanishes at the circular outer
+//!   cone, the slivers between that circle and the polygonal cone mesh (which circumscribes
+//!   it) carry no light. (How the analytic renderer integrates f: [`analytic`].)
 //! * **Surfaces**: Blinn–Phong, `scene::Material::reflect` (energy-normalised), lit by each
-//!   light with irradiance V_S(P) I T(S, P) / r(P)² (the paper's e^{−kt r} factor, §5.1.2, with
-//!   the exact optical depth), with the geometric normal of the hit triangle turned toward the
-//!   viewer (surfaces are two-sided; a closed mesh never shows its back).
+//!   light with irradiance V_S(P) f(P) I T(S, P) / r(P)² (the paper's e^{−kt r} factor,
+//!   §5.1.2, with the exact optical depth), with the geometric normal of the hit triangle
+//!   turned toward the viewer (surfaces are two-sided; a closed mesh never shows its back).
 //! * **Ambient fog** (the paper's constant multiple-scattering term, "an ambient fog ... to take
 //!   into account both absorption and multiple scattering", §5.1): each medium emits its
 //!   ambient radiance A with the same extinction, ∫ kt A T(O, X) dx over each piece, whose

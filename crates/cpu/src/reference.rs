@@ -9,16 +9,18 @@
 //! gives dx / r² = dθ / h (MATH.md §3), so
 //!
 //! ```text
-//! ∫ σs I p V T_S T_O / r² dx = (σs I / h) ∫_{θ_a}^{θ_b} p V T_S T_O dθ,
+//! ∫ σs I f p V T_S T_O / r² dx = (σs I / h) ∫_{θ_a}^{θ_b} f p V T_S T_O dθ,
 //! θ_a = atan((x_a − d)/h), θ_b = atan((x_b − d)/h) (π/2 for x_b = ∞).
 //! ```
 //!
 //! Sampling θ uniformly is the equiangular pdf of Kulla & Fajardo: the 1/r² singularity is
-//! removed, and what is left is bounded (p ≤ its peak, V, T ≤ 1). The θ range is cut into
-//! M = `spp`/2 equal strata with **two** independent uniform samples in each. The two
-//! interleaved half-estimates A (first sample of every stratum) and B (second) are independent,
-//! unbiased and identically distributed, so E[(A − B)²] = 2 Var(A) and the variance of the
-//! estimate (A + B)/2 is estimated without bias by (A − B)²/4. Summed over pixels this gives
+//! removed, and what is left is bounded (p ≤ its peak, f, V, T ≤ 1; f is a soft spot's
+//! emission factor, 1 otherwise, and multiplies each sample: the sampling does not follow
+//! it). The θ range is cut into M = `spp`/2 equal strata with **two** independent uniform
+//! samples in each. The two interleaved half-estimates A (first sample of every stratum) and
+//! B (second) are independent, unbiased and identically distributed, so E[(A − B)²] =
+//! 2 Var(A) and the variance of the estimate (A + B)/2 is estimated without bias by
+//! (A − B)²/4. Summed over pixels this gives
 //! the image's own **noise estimate**: the expected relative RMSE of the image against the
 //! exact integral, sqrt(Σ (A − B)²/4 / Σ L²) ([`ReferenceOutput::relative_noise`]).
 //!
@@ -177,7 +179,9 @@ fn pixel(
                         continue;
                     }
                     let point = o + xs * w;
-                    if world.occluded(li, point) {
+                    // The spot's emission factor f (1 for point lights and hard spots).
+                    let emission = light.emission_toward(point);
+                    if !(emission > 0.0) || world.occluded(li, point) {
                         continue;
                     }
                     let to_x = point - s;
@@ -187,7 +191,7 @@ fn pixel(
                     let tau_s = world.media.optical_depth(point, s);
                     for c in 0..3 {
                         let tau_o = tau_front[c] + kt[c] * (xs - piece.x_a);
-                        half[c] += p * (-(tau_s[c] + tau_o)).exp();
+                        half[c] += emission * p * (-(tau_s[c] + tau_o)).exp();
                     }
                 }
             }

@@ -23,10 +23,26 @@ pub struct WorldLight {
     pub position: DVec3,
     /// RGB radiant intensity I (W/sr).
     pub intensity: [f64; 3],
+    /// The spot's cone when it has a soft edge (`soft_edge` > 0): the light emits
+    /// I · [`scene::FrameSpot::falloff`] toward each direction (crate documentation). `None`
+    /// for point lights and hard spots, whose emission is I inside the cone mesh.
+    pub soft_spot: Option<scene::FrameSpot>,
     /// The spot's open-cone caster, if the light is a spot (shadows only this light).
     pub(crate) cone: Option<Triangles>,
     /// The cone caster for silhouettes (analytic renderer).
     pub(crate) cone_caster: Option<geometry::silhouette::Caster>,
+}
+
+impl WorldLight {
+    /// The emission factor f toward the point `x`: [`scene::FrameSpot::falloff`] of the unit
+    /// direction S→X for a soft spot; 1 for a point light or a hard spot (whose boundary is
+    /// the cone mesh alone, through V_S).
+    pub fn emission_toward(&self, x: DVec3) -> f64 {
+        match &self.soft_spot {
+            None => 1.0,
+            Some(spot) => spot.falloff((x - self.position).normalize_or_zero()),
+        }
+    }
 }
 
 /// The closest drawn surface along a ray.
@@ -102,17 +118,7 @@ impl World {
             .lights
             .iter()
             .map(|l| {
-                let cone_mesh = l.spot.as_ref().map(|s| {
-                    if s.soft_edge > 0.0 {
-                        notes.push(format!(
-                            "light '{}': the spot's soft edge ({:.2}°) is ignored by the CPU \
-                             renderers; the open-cone caster is the spot's hard boundary",
-                            l.name,
-                            s.soft_edge.to_degrees()
-                        ));
-                    }
-                    Arc::clone(&s.caster)
-                });
+                let cone_mesh = l.spot.as_ref().map(|s| Arc::clone(&s.caster));
                 let cone_caster = cone_mesh.as_ref().and_then(|m| {
                     geometry::silhouette::Caster::new(m, glam::Mat4::IDENTITY)
                         .map_err(|e| {
@@ -126,6 +132,7 @@ impl World {
                 WorldLight {
                     position: l.position,
                     intensity: l.intensity.to_array(),
+                    soft_spot: l.spot.clone().filter(|s| s.soft_edge > 0.0),
                     cone: cone_mesh
                         .as_ref()
                         .and_then(|m| Triangles::new(&[(Arc::clone(m), 0)])),
@@ -224,7 +231,8 @@ impl World {
     }
 
     /// The surface radiance at a hit seen from direction `-dir`: Σ_lights
-    /// `Material::reflect(n, l, v)` · I · T(S, P) / r², for lights not shadowed at P.
+    /// `Material::reflect(n, l, v)` · I · f(P) · T(S, P) / r², for lights not shadowed at P
+    /// (f: [`WorldLight::emission_toward`]).
     pub fn surface_radiance(&self, hit: &SurfaceHit, dir: DVec3) -> [f64; 3] {
         let mut out = [0.0; 3];
         let v = -dir;
@@ -235,13 +243,17 @@ impl World {
                 continue;
             }
             let l = to_light / r2.sqrt();
+            let emission = light.emission_toward(hit.point);
+            if !(emission > 0.0) {
+                continue;
+            }
             let f = hit.material.reflect(hit.normal, l, v);
             if f == DVec3::ZERO || self.surface_occluded(i, hit) {
                 continue;
             }
             let tau = self.media.optical_depth(hit.point, light.position);
             for c in 0..3 {
-                out[c] += f[c] * light.intensity[c] * (-tau[c]).exp() / r2;
+                out[c] += f[c] * emission * light.intensity[c] * (-tau[c]).exp() / r2;
             }
         }
         out

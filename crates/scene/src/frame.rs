@@ -125,6 +125,83 @@ impl FrameSpot {
             s * s * (3.0 - 2.0 * s)
         }
     }
+
+    /// Where the line `origin + x·dir` (x any real, `dir` non-zero, not necessarily unit)
+    /// crosses the circular cone of apex `apex` (the light position S), axis
+    /// [`FrameSpot::direction`] and half-angle acos(`cos_angle`): the cone of the unit
+    /// directions w from S with w·direction = `cos_angle`. Pass [`FrameSpot::cos_half_angle`]
+    /// for the outer cone (where the falloff reaches 0) and [`FrameSpot::cos_inner`] for the
+    /// inner one (where it reaches 1).
+    ///
+    /// With v(x) = origin − apex + x·dir and axis a, the cone is (v·a)² = cos²·|v|², a
+    /// quadratic in x solved in the cancellation-free form (q = −(b' + sign(b')·√(b'² − AC)),
+    /// roots q/A and C/q); only roots on the nappe in front of the light (v·a > 0) are kept,
+    /// so the backward nappe of the quadratic is never reported. Returns 0, 1 or 2 distances
+    /// in increasing order; a tangent line gives a double root or none, depending on
+    /// rounding. `cos_angle` outside (0, 1] gives no crossings (the scene's cone angles are
+    /// in (0°, 85°]).
+    pub fn cone_crossings(
+        &self,
+        apex: DVec3,
+        cos_angle: f64,
+        origin: DVec3,
+        dir: DVec3,
+    ) -> ConeCrossings {
+        let mut out = ConeCrossings::default();
+        if !(cos_angle > 0.0 && cos_angle <= 1.0) {
+            return out;
+        }
+        let axis = self.direction;
+        let c = origin - apex;
+        let k = cos_angle * cos_angle;
+        let (dv, cv) = (dir.dot(axis), c.dot(axis));
+        // A x² + 2 b' x + C = 0.
+        let qa = dv * dv - k * dir.dot(dir);
+        let qb = cv * dv - k * c.dot(dir);
+        let qc = cv * cv - k * c.dot(c);
+        let disc = qb * qb - qa * qc;
+        if disc.is_nan() || disc < 0.0 {
+            return out;
+        }
+        let q = -(qb + disc.sqrt().copysign(qb));
+        let mut keep = |x: f64| {
+            if x.is_finite() && cv + x * dv > 0.0 {
+                out.x[out.len] = x;
+                out.len += 1;
+            }
+        };
+        if q == 0.0 {
+            // b' = 0 and b'² = AC: x = 0 is a double root when A ≠ 0 (then C = 0); with A = 0
+            // as well the line lies on the cone or never meets it.
+            if qa != 0.0 {
+                keep(0.0);
+            }
+        } else {
+            keep(qc / q);
+            if qa != 0.0 {
+                keep(q / qa);
+            }
+        }
+        if out.len == 2 && out.x[1] < out.x[0] {
+            out.x.swap(0, 1);
+        }
+        out
+    }
+}
+
+/// The crossings of a line with a spot's circular cone ([`FrameSpot::cone_crossings`]): up to
+/// two distances along the line, ascending.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ConeCrossings {
+    x: [f64; 2],
+    len: usize,
+}
+
+impl ConeCrossings {
+    /// The crossing distances, ascending (0, 1 or 2 of them).
+    pub fn as_slice(&self) -> &[f64] {
+        &self.x[..self.len]
+    }
 }
 
 /// An object at one time.
@@ -440,5 +517,113 @@ impl Fnv {
     }
     fn finish(&self) -> u64 {
         self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A spot at the origin pointing down −Y with half-angle `deg`, soft edge 0.
+    fn spot(deg: f64) -> FrameSpot {
+        let half_angle = deg.to_radians();
+        FrameSpot {
+            direction: DVec3::NEG_Y,
+            half_angle,
+            soft_edge: 0.0,
+            cos_half_angle: half_angle.cos(),
+            cos_inner: half_angle.cos(),
+            caster: Arc::new(Mesh::default()),
+            cone_mesh: Arc::new(Mesh::default()),
+            world_from_cone: DMat4::IDENTITY,
+        }
+    }
+
+    //        S (apex, origin)
+    //       / \        45° cone about −Y
+    //      /   \
+    // ----x=-1--x=+1----  line y = −1 along +X from (−3, −1, 0): crossings at x = 2 and 4
+    #[test]
+    fn cone_crossings_of_a_line_across_a_45_degree_cone() {
+        let s = spot(45.0);
+        let c = s.cone_crossings(
+            DVec3::ZERO,
+            s.cos_half_angle,
+            DVec3::new(-3.0, -1.0, 0.0),
+            DVec3::X,
+        );
+        // Exact answer 2 and 4; cos 45° = √½ is rounded, so the roots carry a few ulps: 1e-12.
+        assert_eq!(c.as_slice().len(), 2, "{c:?}");
+        assert!((c.as_slice()[0] - 2.0).abs() < 1e-12, "{c:?}");
+        assert!((c.as_slice()[1] - 4.0).abs() < 1e-12, "{c:?}");
+        // The same line mirrored above the light meets only the backward nappe: no crossing.
+        let back = s.cone_crossings(
+            DVec3::ZERO,
+            s.cos_half_angle,
+            DVec3::new(-3.0, 1.0, 0.0),
+            DVec3::X,
+        );
+        assert!(back.as_slice().is_empty(), "{back:?}");
+        // A non-unit direction scales the distances: crossings at 1 and 2 for dir = 2·X.
+        let scaled = s.cone_crossings(
+            DVec3::ZERO,
+            s.cos_half_angle,
+            DVec3::new(-3.0, -1.0, 0.0),
+            2.0 * DVec3::X,
+        );
+        assert!((scaled.as_slice()[0] - 1.0).abs() < 1e-12, "{scaled:?}");
+        assert!((scaled.as_slice()[1] - 2.0).abs() < 1e-12, "{scaled:?}");
+    }
+
+    #[test]
+    fn cone_crossings_of_lines_through_the_apex_region() {
+        let s = spot(30.0);
+        // The axis line from above the light: it enters the cone's inside at the apex (x = 2),
+        // where both nappes meet; the apex itself is not on the front nappe (v·a = 0), and the
+        // rest of the line is inside or behind, so there is no crossing.
+        let axis = s.cone_crossings(
+            DVec3::ZERO,
+            s.cos_half_angle,
+            DVec3::new(0.0, 2.0, 0.0),
+            DVec3::NEG_Y,
+        );
+        assert!(axis.as_slice().is_empty(), "{axis:?}");
+        // A line parallel to a generator (A = 0): one crossing on the front nappe. Generator
+        // direction g = (sin 30°, −cos 30°, 0); the line through (−1, −2, 0) along g meets the
+        // opposite generator once.
+        let (sn, cs) = 30f64.to_radians().sin_cos();
+        let g = DVec3::new(sn, -cs, 0.0);
+        let one = s.cone_crossings(
+            DVec3::ZERO,
+            s.cos_half_angle,
+            DVec3::new(-1.0, -2.0, 0.0),
+            g,
+        );
+        // Rounding can leave A a few ulps from 0, which puts a second, correct root near
+        // x ~ 1e16 (the line is parallel to a generator only up to rounding): count the
+        // finite-distance ones.
+        let near: Vec<f64> = one
+            .as_slice()
+            .iter()
+            .copied()
+            .filter(|x| x.abs() < 1e6)
+            .collect();
+        assert_eq!(near.len(), 1, "{one:?}");
+        // By hand: the line, walked backwards up-left, meets the left generator x = y·tan 30°
+        // where −1 + x·sin 30° = tan 30°·(−2 − x·cos 30°), i.e. x = 1 − 2/√3 ≈ −0.155;
+        // 1e-12 for the rounding of sin/cos and of the quadratic's coefficients.
+        assert!(
+            (near[0] - (1.0 - 2.0 / 3f64.sqrt())).abs() < 1e-12,
+            "{one:?}"
+        );
+        let p = DVec3::new(-1.0, -2.0, 0.0) + near[0] * g;
+        // On the cone: the angle to the axis is 30°; 1e-12 for the rounding of sin/cos.
+        assert!((p.normalize().dot(DVec3::NEG_Y) - cs).abs() < 1e-12, "{p}");
+        // cos outside (0, 1] is refused.
+        assert!(
+            s.cone_crossings(DVec3::ZERO, 0.0, DVec3::new(-3.0, -1.0, 0.0), DVec3::X)
+                .as_slice()
+                .is_empty()
+        );
     }
 }

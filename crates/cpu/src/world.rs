@@ -1,7 +1,8 @@
 //! A frame prepared for ray casting: the drawn triangles and the shadow casters in BVHs, the
 //! media field, the lights, and the parts of the radiance model (crate documentation) that are
 //! closed forms shared by both renderers — primary hits, media pieces, the ambient fog term
-//! and Blinn–Phong surface radiance with exact hard shadows and medium attenuation.
+//! and Blinn–Phong surface radiance with exact hard shadows, medium attenuation and a soft
+//! spot's emission factor ([`WorldLight::emission_toward`]).
 
 use std::sync::Arc;
 

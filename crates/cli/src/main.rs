@@ -12,6 +12,7 @@ mod mesh_info;
 mod reference;
 mod render;
 mod scenes;
+mod view;
 
 /// Atmospheric single scattering with exact volumetric shadows
 /// (Biri, Arquès & Michelin, WSCG 2006, and beyond).
@@ -40,6 +41,8 @@ enum Command {
     Scenes(scenes::Args),
     /// Frame rate and per-stage GPU timings (the paper's Tables 1 and 2).
     Bench(bench::Args),
+    /// Interactive window: the scene animated in real time with the GPU renderer.
+    View(view::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -53,6 +56,7 @@ fn main() -> std::process::ExitCode {
         Command::Diff(args) => diff::run(args),
         Command::Scenes(args) => scenes::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::View(args) => view::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -140,6 +140,41 @@ impl GpuContext {
         Self::from_adapter(instance, adapter).await
     }
 
+    /// Opens the best adapter on `options.backends` that can present to `surface`, for a
+    /// window. `instance` must be the one `surface` was created from (make it with
+    /// [`instance_for_display`] so that backends that need the window system's display, GL
+    /// on Wayland, get it). Fails like [`GpuContext::new`] when no adapter exists, and with
+    /// [`ContextError::NoAdapter`] naming the surface when adapters exist but none can
+    /// present to it.
+    pub fn for_surface(
+        instance: wgpu::Instance,
+        surface: &wgpu::Surface<'_>,
+        options: &ContextOptions,
+    ) -> Result<Self, ContextError> {
+        pollster::block_on(Self::for_surface_async(instance, surface, options))
+    }
+
+    /// Async form of [`GpuContext::for_surface`].
+    pub async fn for_surface_async(
+        instance: wgpu::Instance,
+        surface: &wgpu::Surface<'_>,
+        options: &ContextOptions,
+    ) -> Result<Self, ContextError> {
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: options.power_preference,
+                force_fallback_adapter: options.force_fallback_adapter,
+                compatible_surface: Some(surface),
+                apply_limit_buckets: false,
+            })
+            .await
+            .map_err(|err| ContextError::NoAdapter {
+                backends: backend_names(options.backends),
+                reason: format!("none that can present to the window: {err}"),
+            })?;
+        Self::from_adapter(instance, adapter).await
+    }
+
     /// Opens a device on an adapter chosen by the caller (for example one compatible with a
     /// window surface).
     pub async fn from_adapter(
@@ -218,6 +253,19 @@ impl GpuContext {
         // An error here means the device was lost; the next submission reports it.
         let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
     }
+}
+
+/// A wgpu instance on `options.backends` connected to a window system's `display` (for
+/// winit, its `OwnedDisplayHandle`), from which window surfaces are created and then
+/// [`GpuContext::for_surface`] opens an adapter that can present to them. Vulkan, Metal and
+/// DX12 ignore the display; GL needs it to present (on Wayland especially).
+pub fn instance_for_display(
+    options: &ContextOptions,
+    display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
+) -> wgpu::Instance {
+    let mut descriptor = wgpu::InstanceDescriptor::new_with_display_handle(display);
+    descriptor.backends = options.backends;
+    wgpu::Instance::new(descriptor)
 }
 
 /// The GPU-test policy of this project: a Vulkan context, or `None` with a visible message when

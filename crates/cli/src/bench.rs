@@ -1,5 +1,5 @@
-//! `crepuscular bench SCENE [--size WxH] [--frames N] [--shadow-mode exact|paper] [--json]`
-//! (or `--all`): frame rate and per-stage timings of the GPU renderer — the paper's Tables 1
+//! `crepuscular bench SCENE [--size WxH] [--frames N] [--shadow-mode exact|paper]
+//! [--evaluator gl16|gl8|taylor4] [--json]` (or `--all`): frame rate and per-stage timings of the GPU renderer — the paper's Tables 1
 //! and 2.
 //!
 //! Each measured frame advances the scene's time by 1/30 s (so moving lights, casters and media
@@ -32,6 +32,9 @@ pub struct Args {
     /// Shadow-plane mode: exact (per-pixel lists) or paper (sorted planes, stencil rule).
     #[arg(long, default_value = "exact")]
     pub shadow_mode: String,
+    /// Γ evaluator of the GPU renderer: gl16, gl8 or taylor4 (the paper's).
+    #[arg(long, default_value = "gl16")]
+    pub evaluator: String,
     /// Print JSON (one object, or an array with --all) instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -76,6 +79,8 @@ pub struct BenchReport {
     pub frames: u32,
     /// `exact` or `paper`.
     pub shadow_mode: String,
+    /// The Γ evaluator: `gl16`, `gl8` or `taylor4`.
+    pub evaluator: String,
     /// Shadow planes of the last frame, all lights.
     pub shadow_planes: usize,
     /// Triangles drawn.
@@ -91,6 +96,8 @@ pub struct BenchConfig {
     pub frames: u32,
     /// Stage-5 mode.
     pub mode: ShadowMode,
+    /// Γ evaluator.
+    pub method: gpu::gamma::GpuMethod,
     /// Time of the first frame, seconds.
     pub start: f64,
 }
@@ -107,10 +114,12 @@ pub fn bench_scene(
         size: (width, height),
         frames,
         mode,
+        method,
         start,
     } = config;
     let options = RenderOptions {
         shadow_mode: mode,
+        method,
         ..RenderOptions::default()
     };
     let dt = 1.0 / 30.0;
@@ -184,6 +193,7 @@ pub fn bench_scene(
         height,
         frames,
         shadow_mode: mode.name().to_string(),
+        evaluator: method.name().to_string(),
         shadow_planes: planes,
         triangles,
     })
@@ -191,8 +201,8 @@ pub fn bench_scene(
 
 fn print_table(r: &BenchReport) {
     println!(
-        "{}: {:.2} fps, frame {:.2} ms mean, {:.2} ms p95 ({}x{}, {} frames, {} mode, {} triangles, \
-         {} shadow planes) on {}",
+        "{}: {:.2} fps, frame {:.2} ms mean, {:.2} ms p95 ({}x{}, {} frames, {} mode, {}, \
+         {} triangles, {} shadow planes) on {}",
         r.scene,
         r.fps,
         r.frame_ms_mean,
@@ -201,6 +211,7 @@ fn print_table(r: &BenchReport) {
         r.height,
         r.frames,
         r.shadow_mode,
+        r.evaluator,
         r.triangles,
         r.shadow_planes,
         r.adapter
@@ -219,6 +230,11 @@ fn print_table(r: &BenchReport) {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mode = ShadowMode::parse(&args.shadow_mode)?;
+    let evaluator = scatter::Method::parse(&args.evaluator)
+        .with_context(|| format!("--evaluator '{}'", args.evaluator))?;
+    let Some(method) = crate::render::gpu_method_of(evaluator) else {
+        bail!("--evaluator {evaluator}: the gpu renderer evaluates Γ with gl16, gl8 or taylor4");
+    };
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }
@@ -245,6 +261,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             size: (w as u32, h as u32),
             frames: args.frames,
             mode,
+            method,
             start: args.time,
         };
         let report = bench_scene(&context, &mut renderer, &scene.name, &scene, config)?;
@@ -294,6 +311,7 @@ mod tests {
             size: (64, 48),
             frames: 2,
             mode: ShadowMode::Exact,
+            method: gpu::gamma::GpuMethod::Gl16,
             start: 0.0,
         };
         let r = bench_scene(&context, &mut renderer, "stacked-planes", &scene, config).unwrap();

@@ -143,6 +143,17 @@ pub fn open_gpu_or_fallback(options: &gpu::ContextOptions) -> Option<gpu::GpuCon
     }
 }
 
+/// The GPU twin of a CPU evaluator, if the GPU renderer has one (the f32 names map to the same
+/// WGSL code, which is f32 throughout).
+pub fn gpu_method_of(method: scatter::Method) -> Option<gpu::gamma::GpuMethod> {
+    match method {
+        scatter::Method::Gl16 | scatter::Method::Gl16F32 => Some(gpu::gamma::GpuMethod::Gl16),
+        scatter::Method::Gl8 | scatter::Method::Gl8F32 => Some(gpu::gamma::GpuMethod::Gl8),
+        scatter::Method::Taylor4 => Some(gpu::gamma::GpuMethod::Taylor4),
+        _ => None,
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     // Check the output name before any work.
     cpu::image::FileFormat::from_path(&args.output)?;
@@ -151,10 +162,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let shadow_mode = gpu::ShadowMode::parse(&args.shadow_mode)?;
     let (_, frame) = load_frame(&args.scene, args.time)?;
     let (w, h) = image_size(args.size, &frame);
+    let gpu_method = gpu_method_of(method);
     let mut gpu_context = None;
     let renderer = match args.renderer {
         Some(Renderer::Cpu) => Renderer::Cpu,
         Some(Renderer::Reference) => Renderer::Reference,
+        Some(Renderer::Gpu) if gpu_method.is_none() => bail!(
+            "the gpu renderer evaluates Γ with gl16, gl8 or taylor4, not {method}; use \
+             --renderer cpu for other evaluators"
+        ),
+        None if gpu_method.is_none() => {
+            eprintln!(
+                "note: the gpu renderer has no {method} evaluator (gl16, gl8, taylor4); using \
+                 the analytic CPU renderer"
+            );
+            Renderer::Cpu
+        }
         Some(Renderer::Gpu) | None => match open_gpu_or_fallback(&gpu::ContextOptions::default()) {
             Some(context) => {
                 gpu_context = Some(context);
@@ -166,14 +189,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let image = match renderer {
         Renderer::Gpu => {
             let context = gpu_context.as_ref().expect("opened above");
-            let gpu_method = match method {
-                scatter::Method::Gl16 | scatter::Method::Gl16F32 => gpu::gamma::GpuMethod::Gl16,
-                scatter::Method::Gl8 | scatter::Method::Gl8F32 => gpu::gamma::GpuMethod::Gl8,
-                other => bail!(
-                    "the gpu renderer evaluates Γ with gl16 or gl8, not {other}; use \
-                     --renderer cpu for other evaluators"
-                ),
-            };
+            let gpu_method = gpu_method.expect("checked when the renderer was chosen");
             let t0 = Instant::now();
             let mut renderer = gpu::Renderer::new(context);
             let options = gpu::RenderOptions {

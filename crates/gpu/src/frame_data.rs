@@ -35,6 +35,10 @@ use crate::gamma::{PhaseUniform, ShapeError, ShapeUniform};
 /// Media slots the shaders hold: the global medium plus 8 bounded media (`MAX_MEDIA`).
 pub const MAX_BOUNDED_MEDIA: usize = 8;
 
+/// The evaluator code of [`FrameUniform::counts`] that selects Taylor-4 (8 and 16 select
+/// Gauss–Legendre with that many nodes).
+pub const TAYLOR4_CODE: u32 = 4;
+
 /// Rust twin of `FrameParams` in `world.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
@@ -49,7 +53,8 @@ pub struct FrameUniform {
     pub up: [f32; 4],
     /// Camera forward (xyz), height in pixels (w).
     pub forward: [f32; 4],
-    /// Lights, media slots used, has_global, Gauss–Legendre nodes.
+    /// Lights, media slots used, has_global, evaluator (Gauss–Legendre nodes 8 or 16, or 4
+    /// for Taylor-4).
     pub counts: [u32; 4],
     /// Node-pool capacity, max crossings per pixel, unused, unused.
     pub lists: [u32; 4],
@@ -79,6 +84,10 @@ pub struct LightGpu {
     pub position: [f32; 4],
     /// RGB intensity I, W/sr (w = 0).
     pub intensity: [f32; 4],
+    /// The paper's constant in-medium light path R of this light for bounded medium slot
+    /// 1 + k at component k (`scatter::ConvexShape::mean_light_path`), scene units; −1 where
+    /// it is not known (a polyhedron) or not needed (evaluators other than Taylor-4).
+    pub constant_r: [[f32; 4]; 2],
 }
 
 /// Rust twin of `MaterialGpu` in `world.wgsl`.
@@ -240,7 +249,8 @@ fn plane_of(normal: DVec3, point: DVec3) -> [f32; 4] {
 
 impl FrameGeometry {
     /// Builds the GPU data of `frame` for a `width` × `height` image with `nodes`-point
-    /// Gauss–Legendre (8 or 16), running stages 1 and 2 on the CPU.
+    /// Gauss–Legendre (8 or 16) or, with `nodes` = [`TAYLOR4_CODE`], the paper's Taylor-4
+    /// where its assumptions hold; runs stages 1 and 2 on the CPU.
     pub fn build(
         frame: &Frame,
         width: u32,
@@ -289,9 +299,20 @@ impl FrameGeometry {
         let lights: Vec<LightGpu> = frame
             .lights
             .iter()
-            .map(|l| LightGpu {
-                position: v4(l.position, 1.0),
-                intensity: v4(l.intensity, 0.0),
+            .map(|l| {
+                let mut constant_r = [[-1.0f32; 4]; 2];
+                if nodes == TAYLOR4_CODE {
+                    for (k, m) in frame.media.iter().enumerate() {
+                        if let Some(r) = m.shape.mean_light_path(l.position) {
+                            constant_r[k / 4][k % 4] = r as f32;
+                        }
+                    }
+                }
+                LightGpu {
+                    position: v4(l.position, 1.0),
+                    intensity: v4(l.intensity, 0.0),
+                    constant_r,
+                }
             })
             .collect();
         let uniform = FrameUniform {

@@ -122,7 +122,9 @@ pub struct ShapeUniform {
     pub plane_count: u32,
     /// Padding.
     pub _pad: [u32; 2],
-    /// Sphere centre (xyz) and radius (w), scene units.
+    /// Sphere centre (xyz) and radius (w), scene units. For half-spaces: a bounding sphere
+    /// (a box's circumsphere), or w = −1 when none is known (a general polyhedron); the
+    /// renderer's Taylor-4 path uses it to decide which light paths may meet the medium.
     pub sphere: [f32; 4],
     /// Half-spaces n·x ≤ w: outward unit normal (xyz) and offset (w).
     pub planes: [[f32; 4]; MAX_SHAPE_PLANES],
@@ -169,6 +171,8 @@ impl ShapeUniform {
             ConvexShape::Box { min, max } => {
                 out.kind = 2;
                 out.plane_count = 6;
+                let (c, r) = (0.5 * (*min + *max), 0.5 * (*max - *min).length());
+                out.sphere = [c.x as f32, c.y as f32, c.z as f32, r as f32];
                 for axis in 0..3 {
                     let mut n = [0.0f32; 3];
                     n[axis] = 1.0;
@@ -186,6 +190,7 @@ impl ShapeUniform {
                 }
                 out.kind = 2;
                 out.plane_count = planes.len() as u32;
+                out.sphere = [0.0, 0.0, 0.0, -1.0];
                 for (slot, (n, offset)) in out.planes.iter_mut().zip(planes) {
                     *slot = [n.x as f32, n.y as f32, n.z as f32, *offset as f32];
                 }

@@ -255,7 +255,19 @@ fn gamma_gl8(s: Seg, phase: PhaseParams) -> f32 {
 // The paper's degree-4 Taylor formula (gl.rs, `gamma_taylor4`): Λ_u(θ) ≈ e^{−u} Σ c_i θ^i,
 // c = phase series ∗ P(u), Γ = e^{−kt d − u}/h Σ c_i (θ_b^{i+1} − θ_a^{i+1})/(i+1).
 fn gamma_taylor4(s: Seg, phase: PhaseParams) -> f32 {
-    var table = TAYLOR4_EXP_T;
+    return exp(-s.kt * s.d - s.u) / s.h * taylor4_sum(s, phase, TAYLOR4_EXP_T);
+}
+
+// Taylor-4 in a bounded medium with the paper's constant in-medium light path R (gamma.rs
+// `taylor4_constant_r`): ∫ p e^{−kt (R + x − x_entry)} / r² dx with e^{−u tan θ} ≈ Σ Q_i(u) θ^i,
+// Γ = e^{−kt (R − x_entry + d)}/h Σ c_i (θ_b^{i+1} − θ_a^{i+1})/(i+1).
+fn gamma_taylor4_constant_r(s: Seg, phase: PhaseParams, r: f32, x_entry: f32) -> f32 {
+    return exp(-s.kt * (r - x_entry + s.d)) / s.h * taylor4_sum(s, phase, TAYLOR4_EXP_TAN);
+}
+
+// Σ_i c_i (θ_b^{i+1} − θ_a^{i+1})/(i+1), c = phase series ∗ (the table's polynomials at u).
+fn taylor4_sum(s: Seg, phase: PhaseParams, table_in: array<f32, 25>) -> f32 {
+    var table = table_in;
     let b = array<f32, 5>(phase.series.x, phase.series.y, phase.series.z, phase.series.w, phase.b4);
     var a: array<f32, 5>;
     for (var i = 0u; i < 5u; i++) {
@@ -279,7 +291,7 @@ fn gamma_taylor4(s: Seg, phase: PhaseParams) -> f32 {
         pa *= ta;
         pb *= tb;
     }
-    return exp(-s.kt * s.d - s.u) / s.h * sum;
+    return sum;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -297,7 +309,7 @@ struct Shape {
     plane_count: u32,
     _pad0: u32,
     _pad1: u32,
-    // Sphere: centre xyz, radius w.
+    // Sphere: centre xyz, radius w. Half-spaces: a bounding sphere, or w = −1 when unknown.
     sphere: vec4<f32>,
     // Half-spaces: outward unit normal xyz, offset w.
     planes: array<vec4<f32>, 32>,

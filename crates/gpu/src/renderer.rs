@@ -81,7 +81,10 @@ impl ShadowMode {
 pub struct RenderOptions {
     /// Stage-5 mode. Default [`ShadowMode::Exact`].
     pub shadow_mode: ShadowMode,
-    /// Γ evaluator: [`GpuMethod::Gl16`] (default) or [`GpuMethod::Gl8`].
+    /// Γ evaluator: [`GpuMethod::Gl16`] (default), [`GpuMethod::Gl8`], or the paper's
+    /// [`GpuMethod::Taylor4`] (used where its assumptions hold: light paths through one
+    /// homogeneous medium, with the paper's constant R in bounded media; Gauss–Legendre 16
+    /// with exact light paths elsewhere, as in crates/cpu).
     pub method: GpuMethod,
     /// Crossing-list pool size in nodes per pixel (exact mode), default 8; the pool grows by
     /// itself when a frame overflows it.
@@ -115,12 +118,6 @@ pub enum RenderError {
     UnknownShadowMode {
         /// The rejected name.
         name: String,
-    },
-    /// The Taylor-4 evaluator is only offered by the batch evaluator.
-    #[error("the GPU renderer evaluates Γ with gl16 or gl8, not {method}")]
-    UnsupportedMethod {
-        /// The rejected method.
-        method: &'static str,
     },
     /// A zero-sized image.
     #[error("image size {width}×{height} has a zero side")]
@@ -912,9 +909,7 @@ impl Renderer {
         let nodes = match options.method {
             GpuMethod::Gl16 => 16,
             GpuMethod::Gl8 => 8,
-            GpuMethod::Taylor4 => {
-                return Err(RenderError::UnsupportedMethod { method: "taylor4" });
-            }
+            GpuMethod::Taylor4 => crate::frame_data::TAYLOR4_CODE,
         };
         let format = options.format.unwrap_or(self.hdr_format);
         self.ensure_targets(context, width, height, format, options.nodes_per_pixel);

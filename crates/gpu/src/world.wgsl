@@ -28,7 +28,7 @@ struct FrameParams {
     // camera forward (xyz), image height in pixels (w)
     forward: vec4<f32>,
     // number of lights, number of media slots used (global + bounded), has_global (0/1),
-    // Gauss–Legendre nodes (8 or 16)
+    // evaluator: Gauss–Legendre nodes (8 or 16), or 4 for the paper's Taylor-4
     counts: vec4<u32>,
     // capacity of the crossing-list pool (nodes), max crossings per pixel, 0, 0
     lists: vec4<u32>,
@@ -49,6 +49,9 @@ struct LightGpu {
     position: vec4<f32>,
     // RGB intensity I, W/sr (xyz), 0
     intensity: vec4<f32>,
+    // the paper's constant in-medium light path R for bounded medium slot 1 + k at component
+    // k (mean over the medium's volume); −1 where unknown (a polyhedron)
+    constant_r: array<vec4<f32>, 2>,
 }
 
 // Rust twin: `MaterialGpu` in frame_data.rs.
@@ -261,8 +264,143 @@ fn ambient_fog(p: Pieces) -> vec3<f32> {
     return out;
 }
 
+// Distance from p to the triangle (a, b, c): closest point by the triangle's Voronoi regions
+// (Ericson, Real-Time Collision Detection, §5.1.5; crates/cpu analytic twin).
+fn triangle_point_distance(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, p: vec3<f32>) -> f32 {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = dot(ab, ap);
+    let d2 = dot(ac, ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return length(ap);
+    }
+    let bp = p - b;
+    let d3 = dot(ab, bp);
+    let d4 = dot(ac, bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return length(bp);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return length(p - (a + (d1 / (d1 - d3)) * ab));
+    }
+    let cp = p - c;
+    let d5 = dot(ab, cp);
+    let d6 = dot(ac, cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return length(cp);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return length(p - (a + (d2 / (d2 - d6)) * ac));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return length(p - (b + w * (c - b)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    return length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
+}
+
+// Whether a bounded medium other than slot `skip` may meet the light paths from the segment
+// [a, b] to the light s: its bounding sphere against the triangle (s, a, b); a medium without
+// a known bounding sphere always counts (crates/cpu analytic `classify`, conservatively).
+fn other_media_touched(s: vec3<f32>, a: vec3<f32>, b: vec3<f32>, skip: i32) -> bool {
+    let n = min(frame.counts.y, MAX_MEDIA);
+    for (var m = 1u; m < n; m++) {
+        if i32(m) == skip {
+            continue;
+        }
+        let shape = media[m].shape;
+        if shape.sphere.w < 0.0 {
+            return true;
+        }
+        let r = shape.sphere.w;
+        if triangle_point_distance(s, a, b, shape.sphere.xyz) <= r * (1.0 + 1.0e-6) + 1.0e-6 {
+            return true;
+        }
+    }
+    return false;
+}
+
+// The paper's Taylor-4 evaluation of piece i over [x_a, x_b] (frame.counts.w == 4), where its
+// assumptions hold (crates/cpu analytic `Kind::Global` and `Kind::Bounded`): a global-medium
+// piece whose light paths meet no bounded medium, with the view transmittance from the camera;
+// or a bounded-medium piece with no extinction outside it on its light paths, with the paper's
+// constant in-medium light path R (the light's mean over the medium, or for a polyhedron r_M at
+// the middle of [x_a, x_b]). Returns used = false where
+// neither holds (the caller integrates by Gauss–Legendre with exact light paths).
+struct Taylor4Result {
+    used: bool,
+    value: vec3<f32>,
+}
+
+fn inscatter_taylor4(
+    p: Pieces,
+    i: u32,
+    x_a: f32,
+    x_b: f32,
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    light: LightGpu,
+) -> Taylor4Result {
+    var out: Taylor4Result;
+    out.used = false;
+    out.value = vec3<f32>(0.0);
+    let owner = p.owner[i];
+    let m = media[owner];
+    let s_pos = light.position.xyz;
+    // Classified over the whole piece, as crates/cpu does.
+    let xa_p = origin + p.x_a[i] * dir;
+    let xb_p = origin + p.x_b[i] * dir;
+    if other_media_touched(s_pos, xa_p, xb_p, owner) {
+        return out;
+    }
+    let v = s_pos - origin;
+    let d = dot(v, dir);
+    let h = length(cross(v, dir));
+    if owner == 0 {
+        for (var c = 0; c < 3; c++) {
+            let kt = m.kt[c];
+            let s = seg_from_dh(kt, d, h, x_a, x_b);
+            var g = 0.0;
+            if s.delta > 0.0 {
+                g = gamma_taylor4(s, m.phase);
+            }
+            // scatter::gamma counts the view path from x = 0 in this medium: replace that by
+            // the optical depth from the camera to the piece's start.
+            out.value[c] = g * exp(-(p.tau_a[i][c] - kt * p.x_a[i]));
+        }
+    } else {
+        let global_matters = frame.counts.z == 1u && any(media[0].kt.xyz != vec3<f32>(0.0));
+        if global_matters {
+            return out;
+        }
+        let k = u32(owner - 1);
+        var r = light.constant_r[k / 4u][k % 4u];
+        if r < 0.0 {
+            let mid = origin + (0.5 * (x_a + x_b)) * dir;
+            r = shape_segment_length(m.shape, mid, s_pos);
+        }
+        for (var c = 0; c < 3; c++) {
+            let s = seg_from_dh(m.kt[c], d, h, x_a, x_b);
+            var g = 0.0;
+            if s.delta > 0.0 {
+                g = gamma_taylor4_constant_r(s, m.phase, r, p.x_a[i]);
+            }
+            out.value[c] = g * exp(-p.tau_a[i][c]);
+        }
+    }
+    out.used = true;
+    out.value *= m.sigma_s.xyz * light.intensity.xyz;
+    return out;
+}
+
 // σs I ∫_{x_a}^{x_b} p T(S, X) T(O, X) / r² dx over part of piece i of the ray, by
-// Gauss–Legendre in the φ-form (16 or 8 nodes): dx / r² = dφ / h, nodes φ_k in [φ_b, φ_a].
+// Gauss–Legendre in the φ-form (16 or 8 nodes): dx / r² = dφ / h, nodes φ_k in [φ_b, φ_a];
+// with the Taylor-4 evaluator, by `inscatter_taylor4` where the paper's assumptions hold.
 fn inscatter_piece(
     p: Pieces,
     i: u32,
@@ -274,6 +412,12 @@ fn inscatter_piece(
 ) -> vec3<f32> {
     if !(x_b > x_a) {
         return vec3<f32>(0.0);
+    }
+    if frame.counts.w == 4u {
+        let t = inscatter_taylor4(p, i, x_a, x_b, origin, dir, light);
+        if t.used {
+            return t.value;
+        }
     }
     let m = media[p.owner[i]];
     let s_pos = light.position.xyz;

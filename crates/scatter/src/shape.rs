@@ -222,6 +222,36 @@ impl ConvexShape {
             None => 0.0,
         }
     }
+
+    /// The paper's constant in-medium light path R for a light at `light` (MATH.md §6): the
+    /// mean of r_M(X) = |[X, S] ∩ M| over the medium's volume, on a 12³ grid of cell centres
+    /// of the bounding box (those inside the shape). `None` for a polyhedron, whose extent is
+    /// not stored (renderers then take r_M at the middle of each evaluated segment).
+    pub fn mean_light_path(&self, light: DVec3) -> Option<f64> {
+        let (lo, hi) = match self {
+            ConvexShape::Box { min, max } => (*min, *max),
+            ConvexShape::Sphere { center, radius } => (
+                *center - DVec3::splat(*radius),
+                *center + DVec3::splat(*radius),
+            ),
+            ConvexShape::Polyhedron { .. } => return None,
+        };
+        const N: usize = 12;
+        let (mut sum, mut count) = (0.0, 0usize);
+        for i in 0..N {
+            for j in 0..N {
+                for k in 0..N {
+                    let f = DVec3::new(i as f64, j as f64, k as f64) + DVec3::splat(0.5);
+                    let x = lo + (hi - lo) * f / N as f64;
+                    if self.contains(x) {
+                        sum += self.segment_length_inside(x, light);
+                        count += 1;
+                    }
+                }
+            }
+        }
+        (count > 0).then(|| sum / count as f64)
+    }
 }
 
 #[cfg(test)]
@@ -293,5 +323,23 @@ mod tests {
         let o = DVec3::new(-3.0, 0.95, 0.95);
         assert!(s.ray_interval(o, DVec3::X).is_none());
         assert!(b.ray_interval(o, DVec3::X).is_some());
+    }
+
+    #[test]
+    fn mean_light_path_of_a_sphere_from_its_centre_is_three_quarters_of_the_radius() {
+        // From the centre, r_M(X) = |X − c|, whose mean over a ball is 3R/4; the 12³ grid's
+        // midpoint rule is within ~1% of it (cells straddling the surface).
+        let ball = ConvexShape::sphere(DVec3::ZERO, 2.0).unwrap();
+        let r = ball.mean_light_path(DVec3::ZERO).unwrap();
+        assert!((r - 1.5).abs() < 0.02 * 1.5, "{r}");
+        // A light far outside: r_M is the chord towards the light, between 0 and the diameter.
+        let far = ball.mean_light_path(DVec3::new(100.0, 0.0, 0.0)).unwrap();
+        assert!(far > 0.0 && far < 4.0, "{far}");
+        let cube: Vec<(DVec3, f64)> = [DVec3::X, DVec3::Y, DVec3::Z]
+            .into_iter()
+            .flat_map(|n| [(n, 1.0), (-n, 1.0)])
+            .collect();
+        let poly = ConvexShape::polyhedron(&cube).unwrap();
+        assert_eq!(poly.mean_light_path(DVec3::ZERO), None);
     }
 }

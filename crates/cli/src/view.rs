@@ -269,9 +269,15 @@ impl App {
             &options,
             Box::new(event_loop.owned_display_handle()),
         );
-        let surface = instance
-            .create_surface(Arc::clone(&window))
-            .map_err(|err| anyhow!("cannot make a GPU surface for the window: {err}"))?;
+        let surface = match instance.create_surface(Arc::clone(&window)) {
+            Ok(surface) => surface,
+            // No backend could make a surface: most often because there is no GPU driver at
+            // all, which the adapter search says best.
+            Err(err) => match GpuContext::new(&options) {
+                Err(no_adapter) => return Err(anyhow!(no_adapter)),
+                Ok(_) => bail!("cannot make a GPU surface for the window: {err}"),
+            },
+        };
         let context = GpuContext::for_surface(instance, &surface, &options)
             .context("cannot open a GPU that can draw into the window")?;
         let caps = surface.get_capabilities(&context.adapter);

@@ -63,6 +63,8 @@ pub enum Evaluator {
     Gl16,
     /// 8-node Gauss–Legendre.
     Gl8,
+    /// The paper's degree-4 Taylor formula (where its assumptions hold; gl16 elsewhere).
+    Taylor4,
 }
 
 /// Arguments of `view`.
@@ -76,7 +78,7 @@ pub struct Args {
     /// Shadow-plane mode at start (M toggles it).
     #[arg(long, value_enum, default_value_t = Mode::Exact)]
     pub shadow_mode: Mode,
-    /// In-scattering evaluator at start (E toggles it).
+    /// In-scattering evaluator at start (E cycles gl16, gl8, taylor4).
     #[arg(long, value_enum, default_value_t = Evaluator::Gl16)]
     pub evaluator: Evaluator,
     /// Scene time at start, seconds.
@@ -133,6 +135,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         match args.evaluator {
             Evaluator::Gl16 => GpuMethod::Gl16,
             Evaluator::Gl8 => GpuMethod::Gl8,
+            Evaluator::Taylor4 => GpuMethod::Taylor4,
         },
     );
     state.time.paused = args.paused;
@@ -157,7 +160,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         last_redraw: None,
         rate: None,
         frames_done: 0,
-        frames_ms: Vec::new(),
+        render_ms_sum: 0.0,
+        last_render_ms: 0.0,
         started: None,
         occluded: false,
         shift: false,
@@ -213,7 +217,8 @@ struct App {
     last_redraw: Option<Instant>,
     rate: Option<clock::Rate>,
     frames_done: u32,
-    frames_ms: Vec<f64>,
+    render_ms_sum: f64,
+    last_render_ms: f64,
     started: Option<Instant>,
     occluded: bool,
     shift: bool,
@@ -258,7 +263,8 @@ impl App {
         let (w, h) = self.size;
         let attributes = Window::default_attributes()
             .with_title(format!("crepuscular view: {}", self.state.scene.name))
-            .with_inner_size(PhysicalSize::new(w, h));
+            .with_inner_size(PhysicalSize::new(w, h))
+            .with_min_inner_size(PhysicalSize::new(w.min(64), h.min(48)));
         let window = Arc::new(
             event_loop
                 .create_window(attributes)
@@ -376,9 +382,11 @@ impl App {
     fn redraw(&mut self) -> anyhow::Result<bool> {
         let now = Instant::now();
         let fixed_steps = self.args.frames.is_some();
+        let last_render_s = self.last_render_ms / 1e3;
         let seconds = match self.last_redraw {
-            // A stall (a window drag, a breakpoint) must not jump the animation.
-            Some(last) if !fixed_steps => (now - last).as_secs_f64().min(0.25),
+            Some(last) if !fixed_steps => {
+                clock::real_time_step((now - last).as_secs_f64(), last_render_s)
+            }
             Some(_) => TIME_STEP_S,
             None => 0.0,
         };
@@ -452,7 +460,8 @@ impl App {
             ),
         });
         self.frames_done += 1;
-        self.frames_ms.push(stats.frame_ms);
+        self.render_ms_sum += stats.frame_ms;
+        self.last_render_ms = stats.frame_ms;
         self.started.get_or_insert(now);
         if let Some(rate) = self.meter.record(stats.frame_ms, wall) {
             self.rate = Some(rate);
@@ -518,8 +527,7 @@ impl App {
         let (Some(gpu), Some(started)) = (self.gpu.as_ref(), self.started) else {
             return;
         };
-        let n = self.frames_ms.len().max(1) as f64;
-        let mean_ms = self.frames_ms.iter().sum::<f64>() / n;
+        let mean_ms = self.render_ms_sum / f64::from(self.frames_done.max(1));
         // The first frame starts the clock, so the wall time covers frames 2..N.
         let wall = started.elapsed().as_secs_f64();
         let fps = if self.frames_done > 1 && wall > 0.0 {

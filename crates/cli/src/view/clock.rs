@@ -2,13 +2,24 @@
 //! scene's duration) and the frame-rate and stage-time meters behind the window title and
 //! `--stats`.
 //!
-//! Scene time t advances by the real time between redraws while running (or by a fixed 1/30 s
-//! per frame in `--frames` mode, so a screenshot is reproducible). When the scene has a
+//! Scene time t advances by the real time between redraws while running, a stall counting
+//! at most max(0.25 s, twice the frame's render time) ([`real_time_step`]), or by a fixed
+//! 1/30 s per frame in `--frames` mode, so a screenshot is reproducible. When the scene has a
 //! duration D > 0 the time loops: t ← t mod D, so ← from t = 0 goes to D − 1/30 s. A still scene
 //! (D = 0) lets t grow without bound, and ← stops at 0.
 
 /// Seconds per time step (←/→) and per frame in `--frames` mode.
 pub const TIME_STEP_S: f64 = 1.0 / 30.0;
+
+/// The scene-time step of a redraw `elapsed_s` seconds after the previous one, whose frame took
+/// `render_s` seconds to render: the elapsed time, except that a stall (a window drag, a
+/// debugger) far longer than rendering explains, more than max(0.25 s, 2 × `render_s`), counts
+/// as that bound, so the animation does not jump. A slow renderer (lavapipe: seconds a frame)
+/// still runs in real time.
+pub fn real_time_step(elapsed_s: f64, render_s: f64) -> f64 {
+    let bound = (2.0 * render_s).max(0.25);
+    elapsed_s.clamp(0.0, bound)
+}
 
 /// The scene time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -222,6 +233,19 @@ mod tests {
         assert_eq!(t.time, 0.0, "a still scene's time stops at 0");
         t.advance(f64::NAN);
         assert_eq!(t.time, 0.0, "NaN is ignored");
+    }
+
+    #[test]
+    fn real_time_steps_bound_stalls_not_slow_frames() {
+        assert_eq!(real_time_step(0.016, 0.01), 0.016);
+        assert_eq!(real_time_step(5.0, 0.01), 0.25, "a stall");
+        assert_eq!(
+            real_time_step(3.0, 2.9),
+            3.0,
+            "a slow renderer runs in real time"
+        );
+        assert_eq!(real_time_step(30.0, 2.9), 5.8);
+        assert_eq!(real_time_step(-1.0, 0.01), 0.0);
     }
 
     #[test]

@@ -20,7 +20,7 @@ pub enum Action {
     StepTime(i32),
     /// M: exact ↔ paper shadow-plane mode.
     ToggleShadowMode,
-    /// E: gl16 ↔ gl8 Γ evaluator.
+    /// E: next Γ evaluator (gl16 → gl8 → taylor4).
     ToggleEvaluator,
     /// +/-: change the exposure by this many stops.
     Exposure(f64),
@@ -46,7 +46,7 @@ controls:
   Space              pause / resume time
   Left / Right       step time by 1/30 s
   M                  shadow mode exact <-> paper
-  E                  evaluator gl16 <-> gl8
+  E                  evaluator gl16 -> gl8 -> taylor4 (the paper's)
   + / -              exposure +/- 0.5 stop
   R                  reset camera (follow the scene's camera again)
   C                  print the camera as a scene-file [camera] table

@@ -43,7 +43,7 @@ pub struct ViewState {
     pub drag: Drag,
     /// Stage-5 mode, toggled by M.
     pub shadow_mode: ShadowMode,
-    /// Γ evaluator, toggled by E.
+    /// Γ evaluator, cycled by E (gl16 → gl8 → taylor4).
     pub method: GpuMethod,
     /// Exposure, stops (starts at the scene's).
     pub exposure: f64,
@@ -94,7 +94,8 @@ impl ViewState {
             Action::ToggleEvaluator => {
                 self.method = match self.method {
                     GpuMethod::Gl16 => GpuMethod::Gl8,
-                    _ => GpuMethod::Gl16,
+                    GpuMethod::Gl8 => GpuMethod::Taylor4,
+                    GpuMethod::Taylor4 => GpuMethod::Gl16,
                 }
             }
             Action::Exposure(stops) => self.exposure += stops,
@@ -224,6 +225,8 @@ mod tests {
         assert_eq!(s.render_options().shadow_mode, ShadowMode::Exact);
         s.apply(Action::ToggleEvaluator);
         assert_eq!(s.render_options().method, GpuMethod::Gl8);
+        s.apply(Action::ToggleEvaluator);
+        assert_eq!(s.render_options().method, GpuMethod::Taylor4);
         s.apply(Action::ToggleEvaluator);
         assert_eq!(s.render_options().method, GpuMethod::Gl16);
         let ev = s.exposure;

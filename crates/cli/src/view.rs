@@ -174,11 +174,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(err) = app.error.take() {
         return Err(err);
     }
-    if let Some(path) = app.args.screenshot.clone() {
-        app.save_screenshot(&path)?;
-    }
     if app.args.frames.is_some() {
         app.print_summary();
+    }
+    if let Some(path) = app.args.screenshot.clone() {
+        app.save_screenshot(&path)?;
     }
     Ok(())
 }
@@ -462,7 +462,8 @@ impl App {
         self.frames_done += 1;
         self.render_ms_sum += stats.frame_ms;
         self.last_render_ms = stats.frame_ms;
-        self.started.get_or_insert(now);
+        // The end of the first frame starts the rate clock: frames 2..N fall after it.
+        self.started.get_or_insert_with(Instant::now);
         if let Some(rate) = self.meter.record(stats.frame_ms, wall) {
             self.rate = Some(rate);
         }
@@ -528,7 +529,7 @@ impl App {
             return;
         };
         let mean_ms = self.render_ms_sum / f64::from(self.frames_done.max(1));
-        // The first frame starts the clock, so the wall time covers frames 2..N.
+        // The clock started when the first frame was done, so the wall time covers frames 2..N.
         let wall = started.elapsed().as_secs_f64();
         let fps = if self.frames_done > 1 && wall > 0.0 {
             format!("{:.2} fps", f64::from(self.frames_done - 1) / wall)

@@ -464,10 +464,11 @@ impl App {
         self.last_render_ms = stats.frame_ms;
         // The end of the first frame starts the rate clock: frames 2..N fall after it.
         self.started.get_or_insert_with(Instant::now);
+        // The title follows the rate, twice a second (and every key press, in `key`).
         if let Some(rate) = self.meter.record(stats.frame_ms, wall) {
             self.rate = Some(rate);
+            self.update_title();
         }
-        self.update_title();
         if self.args.stats {
             self.stats_meter.record(&stats);
             if self.stats_since.elapsed().as_secs_f64() >= 1.0 {

@@ -84,6 +84,12 @@ pub struct LightGpu {
     pub position: [f32; 4],
     /// RGB intensity I, W/sr (w = 0).
     pub intensity: [f32; 4],
+    /// A spot's cone axis (xyz, unit) and cos(half-angle) (w); zero for a point light.
+    pub spot_axis: [f32; 4],
+    /// A soft spot's cos(half-angle − soft edge) (x) and 1 when the soft edge is drawn (y;
+    /// `soft_edge` > 0), else 0 (hard spots and point lights: the cone mesh alone bounds the
+    /// light, `scene::FrameSpot::falloff` is not applied).
+    pub spot_edge: [f32; 4],
     /// The paper's constant in-medium light path R of this light for bounded medium slot
     /// 1 + k at component k (`scatter::ConvexShape::mean_light_path`), scene units; −1 where
     /// it is not known (a polyhedron) or not needed (evaluators other than Taylor-4).
@@ -308,9 +314,23 @@ impl FrameGeometry {
                         }
                     }
                 }
+                let (spot_axis, spot_edge) = match &l.spot {
+                    Some(spot) => (
+                        v4(spot.direction, spot.cos_half_angle as f32),
+                        [
+                            spot.cos_inner as f32,
+                            if spot.soft_edge > 0.0 { 1.0 } else { 0.0 },
+                            0.0,
+                            0.0,
+                        ],
+                    ),
+                    None => ([0.0; 4], [0.0; 4]),
+                };
                 LightGpu {
                     position: v4(l.position, 1.0),
                     intensity: v4(l.intensity, 0.0),
+                    spot_axis,
+                    spot_edge,
                     constant_r,
                 }
             })

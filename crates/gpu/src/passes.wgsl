@@ -111,7 +111,7 @@ fn fs_fog(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
 }
 
 // Stage 3: Blinn–Phong of one light on lit surfaces (stencil = 0), attenuated on the light
-// path and on the view path: f I T(S, P) / r² · T(O, P).
+// path and on the view path: f I e(P) T(S, P) / r² · T(O, P), e the soft-spot emission factor.
 @fragment
 fn fs_surface_light(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
     let light = lights[light_params.index];
@@ -127,7 +127,8 @@ fn fs_surface_light(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f3
     let l = to_light / sqrt(r2);
     let f = blinn_phong(materials[s.material], s.normal, l, -s.dir);
     let tau = optical_depth(s.position, light.position.xyz) + optical_depth(camera_pos(), s.position);
-    return vec4<f32>(f * light.intensity.xyz * exp(-tau) / r2, 0.0);
+    let emission = spot_falloff(light, s.position);
+    return vec4<f32>(f * (emission * light.intensity.xyz) * exp(-tau) / r2, 0.0);
 }
 
 // Stage 4: Γ(O → P) of one light on lit pixels (stencil = 0), background included (its far

@@ -148,10 +148,16 @@ fn fs_resolve(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
             negative = true;
             before = 0;
         }
+        // Entering lit space toward the camera adds Γ(O → X_k), leaving it subtracts; one call
+        // site, since the driver inlines each (lavapipe's compile time grows with the copies).
+        var sign = 0.0;
         if before == 0 && after > 0 {
-            sum += inscatter_upto(pieces, ts[k], o, s.dir, light);
+            sign = 1.0;
         } else if before > 0 && after == 0 {
-            sum -= inscatter_upto(pieces, ts[k], o, s.dir, light);
+            sign = -1.0;
+        }
+        if sign != 0.0 {
+            sum += sign * inscatter_upto(pieces, ts[k], o, s.dir, light);
         }
         after = before;
     }

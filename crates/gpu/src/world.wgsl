@@ -49,6 +49,10 @@ struct LightGpu {
     position: vec4<f32>,
     // RGB intensity I, W/sr (xyz), 0
     intensity: vec4<f32>,
+    // a spot's axis (xyz) and cos(half-angle) (w); zero for a point light
+    spot_axis: vec4<f32>,
+    // a soft spot's cos(half-angle − soft edge) (x), 1 when the soft edge is drawn (y)
+    spot_edge: vec4<f32>,
     // the paper's constant in-medium light path R for bounded medium slot 1 + k at component
     // k (mean over the medium's volume); −1 where unknown (a polyhedron)
     constant_r: array<vec4<f32>, 2>,
@@ -398,9 +402,12 @@ fn inscatter_taylor4(
     return out;
 }
 
-// σs I ∫_{x_a}^{x_b} p T(S, X) T(O, X) / r² dx over part of piece i of the ray, by
-// Gauss–Legendre in the φ-form (16 or 8 nodes): dx / r² = dφ / h, nodes φ_k in [φ_b, φ_a];
-// with the Taylor-4 evaluator, by `inscatter_taylor4` where the paper's assumptions hold.
+// σs I ∫_{x_a}^{x_b} e p T(S, X) T(O, X) / r² dx over part of piece i of the ray, by
+// Gauss–Legendre in the φ-form (16 or 8 nodes): dx / r² = dφ / h, nodes φ_k in [φ_b, φ_a],
+// with the exact optical depth of every light path. `band`: a soft spot's band, where the
+// emission factor e is evaluated at every node (crates/cpu analytic `gl_phi`); elsewhere e = 1
+// and, with the Taylor-4 evaluator, `inscatter_taylor4` is used where the paper's assumptions
+// hold.
 fn inscatter_piece(
     p: Pieces,
     i: u32,
@@ -409,11 +416,12 @@ fn inscatter_piece(
     origin: vec3<f32>,
     dir: vec3<f32>,
     light: LightGpu,
+    band: bool,
 ) -> vec3<f32> {
     if !(x_b > x_a) {
         return vec3<f32>(0.0);
     }
-    if frame.counts.w == 4u {
+    if frame.counts.w == 4u && !band {
         let t = inscatter_taylor4(p, i, x_a, x_b, origin, dir, light);
         if t.used {
             return t.value;
@@ -466,19 +474,169 @@ fn inscatter_piece(
             let xp = origin + x * dir;
             tau = tau_piece + kt * x + optical_depth(xp, s_pos);
         }
-        sum += wk * phase_w(m.phase, sh * sh, ch * ch) * exp(-tau);
+        var emission = 1.0;
+        if band {
+            emission = spot_falloff(light, origin + x * dir);
+        }
+        sum += (wk * emission) * phase_w(m.phase, sh * sh, ch * ch) * exp(-tau);
     }
     return m.sigma_s.xyz * light.intensity.xyz * (half * sum / s.h);
 }
 
+// The emission factor of light toward the point q (scene::FrameSpot::falloff): 1 for point
+// lights and hard spots (the cone mesh bounds those), for a soft spot 1 inside the inner cone,
+// 0 outside the cone, a smoothstep on the cosine between.
+fn spot_falloff(light: LightGpu, q: vec3<f32>) -> f32 {
+    if light.spot_edge.y < 0.5 {
+        return 1.0;
+    }
+    let c = dot(normalize(q - light.position.xyz), light.spot_axis.xyz);
+    let cos_half = light.spot_axis.w;
+    let cos_inner = light.spot_edge.x;
+    if c < cos_half {
+        return 0.0;
+    }
+    if c >= cos_inner {
+        return 1.0;
+    }
+    let t = (c - cos_half) / (cos_inner - cos_half);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+// Crossings of the line origin + x dir with a spot's circular cone of cosine `cos_angle` about
+// its axis at the light (scene::FrameSpot::cone_crossings): roots of
+// (v·a)² = cos² |v|², v = origin − S + x dir, by the cancellation-free quadratic formula, front
+// nappe only (v·a > 0). Returns the count and up to two ascending distances.
+struct ConeCuts {
+    count: u32,
+    x: array<f32, 4>,
+}
+
+fn add_cone_crossings(cuts: ptr<function, ConeCuts>, light: LightGpu, cos_angle: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    if !(cos_angle > 0.0 && cos_angle <= 1.0) {
+        return;
+    }
+    let axis = light.spot_axis.xyz;
+    let c = origin - light.position.xyz;
+    let k = cos_angle * cos_angle;
+    let dv = dot(dir, axis);
+    let cv = dot(c, axis);
+    let qa = dv * dv - k * dot(dir, dir);
+    let qb = cv * dv - k * dot(c, dir);
+    let qc = cv * cv - k * dot(c, c);
+    let disc = qb * qb - qa * qc;
+    if !(disc >= 0.0) {
+        return;
+    }
+    var sq = sqrt(disc);
+    if qb < 0.0 {
+        sq = -sq;
+    }
+    let q = -(qb + sq);
+    var roots: array<f32, 2>;
+    var n = 0u;
+    if q == 0.0 {
+        if qa != 0.0 {
+            roots[0] = 0.0;
+            n = 1u;
+        }
+    } else {
+        roots[0] = qc / q;
+        n = 1u;
+        if qa != 0.0 {
+            roots[1] = q / qa;
+            n = 2u;
+        }
+    }
+    for (var j = 0u; j < n; j++) {
+        let x = roots[j];
+        if abs(x) < INFINITE_LENGTH && cv + x * dv > 0.0 && (*cuts).count < 4u {
+            (*cuts).x[(*cuts).count] = x;
+            (*cuts).count++;
+        }
+    }
+}
+
+// The view line's crossings with a soft spot's inner and outer cones, ascending.
+fn soft_spot_cuts(light: LightGpu, origin: vec3<f32>, dir: vec3<f32>) -> ConeCuts {
+    var cuts: ConeCuts;
+    cuts.count = 0u;
+    add_cone_crossings(&cuts, light, light.spot_edge.x, origin, dir);
+    add_cone_crossings(&cuts, light, light.spot_axis.w, origin, dir);
+    for (var a = 1u; a < cuts.count; a++) {
+        let v = cuts.x[a];
+        var b = a;
+        while b > 0u && cuts.x[b - 1u] > v {
+            cuts.x[b] = cuts.x[b - 1u];
+            b--;
+        }
+        cuts.x[b] = v;
+    }
+    return cuts;
+}
+
 // Γ(O → X(x)) for light `light`: the in-scattered radiance over [0, x] ∩ media.
 fn inscatter_upto(p: Pieces, x: f32, origin: vec3<f32>, dir: vec3<f32>, light: LightGpu) -> vec3<f32> {
+    // A soft spot (crates/cpu analytic, soft spots): each piece is split at the view line's
+    // crossings with the inner and outer cones, and each sub-piece [lo, hi] sorted by the
+    // direction from S to its midpoint: inside the inner cone, the evaluator as
+    // Γ(x_a → hi) − Γ(x_a → lo) from the piece's start x_a; in the band, Gauss–Legendre with the
+    // emission factor at every node; outside the cone, nothing. Other lights: one sub-piece
+    // [x_a, x], a single term.
+    //
+    // Written with one call of `inscatter_piece` inside the loops: every call site is inlined
+    // by the driver's compiler, and lavapipe's compile time grows with each copy.
     var out = vec3<f32>(0.0);
+    let soft = light.spot_edge.y > 0.5;
+    var cuts: ConeCuts;
+    cuts.count = 0u;
+    if soft {
+        cuts = soft_spot_cuts(light, origin, dir);
+    }
     for (var i = 0u; i < p.count; i++) {
-        if p.x_a[i] >= x {
+        let xa = p.x_a[i];
+        if xa >= x {
             break;
         }
-        out += inscatter_piece(p, i, p.x_a[i], min(p.x_b[i], x), origin, dir, light);
+        let x_end = min(p.x_b[i], x);
+        var lo = xa;
+        for (var j = 0u; j <= cuts.count; j++) {
+            var hi = x_end;
+            if j < cuts.count {
+                hi = cuts.x[j];
+                if !(hi > lo && hi < x_end) {
+                    continue;
+                }
+            }
+            var band = false;
+            var terms = 0u;
+            if hi > lo {
+                terms = select(2u, 1u, lo <= xa);
+                if soft {
+                    let mid = origin + (0.5 * (lo + hi)) * dir;
+                    let c = dot(normalize(mid - light.position.xyz), light.spot_axis.xyz);
+                    if c < light.spot_axis.w {
+                        terms = 0u;
+                    } else if c < light.spot_edge.x {
+                        band = true;
+                        terms = 1u;
+                    }
+                }
+            }
+            for (var t = 0u; t < terms; t++) {
+                var a = xa;
+                var b = hi;
+                var sign = 1.0;
+                if band {
+                    a = lo;
+                } else if t == 1u {
+                    b = lo;
+                    sign = -1.0;
+                }
+                out += sign * inscatter_piece(p, i, a, b, origin, dir, light, band);
+            }
+            lo = hi;
+        }
     }
     return out;
 }

@@ -258,7 +258,7 @@ pub fn render(
                 .media
                 .bounded
                 .iter()
-                .map(|b| volume_mean_r(&b.shape, world.lights[li].position))
+                .map(|b| b.shape.mean_light_path(world.lights[li].position))
                 .collect();
             LightPrep {
                 bins,
@@ -704,31 +704,3 @@ fn triangle_point_distance(t: [DVec3; 3], p: DVec3) -> f64 {
     (p - (a + v * ab + w * ac)).length()
 }
 
-/// The paper's constant R for a light: the mean over the medium's volume of the in-medium
-/// light path r_M(X) = |[X, S] ∩ M|, on a 12³ grid of cell centres of the bounding box
-/// (those inside the shape). `None` for a polyhedron (R is then taken per ray).
-fn volume_mean_r(shape: &ConvexShape, s: DVec3) -> Option<f64> {
-    let (lo, hi) = match shape {
-        ConvexShape::Box { min, max } => (*min, *max),
-        ConvexShape::Sphere { center, radius } => (
-            *center - DVec3::splat(*radius),
-            *center + DVec3::splat(*radius),
-        ),
-        ConvexShape::Polyhedron { .. } => return None,
-    };
-    const N: usize = 12;
-    let (mut sum, mut count) = (0.0, 0usize);
-    for i in 0..N {
-        for j in 0..N {
-            for k in 0..N {
-                let f = DVec3::new(i as f64, j as f64, k as f64) + DVec3::splat(0.5);
-                let x = lo + (hi - lo) * f / N as f64;
-                if shape.contains(x) {
-                    sum += shape.segment_length_inside(x, s);
-                    count += 1;
-                }
-            }
-        }
-    }
-    (count > 0).then(|| sum / count as f64)
-}

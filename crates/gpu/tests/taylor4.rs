@@ -62,10 +62,14 @@ fn gpu_taylor4_matches_the_cpu_taylor4_and_differs_from_gl16_where_the_paper_is_
         if e.is_nan() || e > 0.01 {
             failures.push(format!("{name}: {e:.4}"));
         }
-        // HG 0.9-like forward scattering puts Taylor-4's error near 100% on forward rays
-        // (MATH.md §8); a GPU path that still ran gl16 would come out within 1% of it.
-        if name == "bunny-fog" && (d.is_nan() || d <= 0.05) {
-            failures.push(format!("{name}: taylor4 only {d:.4} from gl16"));
+        // Forward scattering (HG g = 0.3) puts Taylor-4 several percent off on bunny-fog
+        // (MATH.md §8): the GPU image must sit much closer to the CPU Taylor-4 image than to
+        // the GPU gl16 one. A GPU path that still ran gl16 would invert the ratio (gl16 agrees
+        // with the CPU within 2.6e-3 there, tests/scenes.rs).
+        if name == "bunny-fog" && (d.is_nan() || d <= 5.0 * e) {
+            failures.push(format!(
+                "{name}: taylor4 is {d:.4} from gl16, not 5x its {e:.4} from the CPU taylor4"
+            ));
         }
     }
     assert!(failures.is_empty(), "{failures:?}");

@@ -32,7 +32,9 @@
 //!   add/subtract blend states, linear readback.
 //! * [`tonemap`]: the display transform (exposure, ACES/Reinhard/clamp, sRGB) as a GPU pass.
 //! * [`shaders`]: every WGSL source as compiled, for validation.
+//! * [`buffers`]: the frame-data buffers kept and rewritten across frames.
 
+pub mod buffers;
 pub mod context;
 pub mod frame_data;
 pub mod gamma;

@@ -36,8 +36,8 @@
 use std::time::Instant;
 
 use scene::Frame;
-use wgpu::util::DeviceExt;
 
+use crate::buffers::StreamBuffer;
 use crate::frame_data::{
     CpuStageTimes, FlipVertex, FrameError, FrameGeometry, GeometryCache, LightUniform, ObjectVertex,
 };
@@ -328,6 +328,79 @@ pub struct Renderer {
     queries: Option<(wgpu::QuerySet, wgpu::Buffer, wgpu::Buffer)>,
     timestamp_period: f32,
     nodes_per_pixel: u32,
+    buffers: FrameBuffers,
+}
+
+/// The frame data buffers, kept across frames ([`crate::buffers`]).
+struct FrameBuffers {
+    frame: StreamBuffer,
+    media: StreamBuffer,
+    lights: StreamBuffer,
+    materials: StreamBuffer,
+    light_params: StreamBuffer,
+    objects: StreamBuffer,
+    /// Per light: shadow volume, dark caps, flip surfaces, paper planes.
+    per_light: Vec<[StreamBuffer; 4]>,
+}
+
+impl FrameBuffers {
+    fn new() -> FrameBuffers {
+        let storage = wgpu::BufferUsages::STORAGE;
+        FrameBuffers {
+            frame: StreamBuffer::new("frame uniform", wgpu::BufferUsages::UNIFORM),
+            media: StreamBuffer::new("media", storage),
+            lights: StreamBuffer::new("lights", storage),
+            materials: StreamBuffer::new("materials", storage),
+            light_params: StreamBuffer::new("per-light uniforms", wgpu::BufferUsages::UNIFORM),
+            objects: StreamBuffer::new("object vertices", wgpu::BufferUsages::VERTEX),
+            per_light: Vec::new(),
+        }
+    }
+
+    /// Writes the frame's data, growing buffers where needed.
+    fn upload(
+        &mut self,
+        context: &GpuContext,
+        g: &FrameGeometry,
+        frame_uniform: &crate::frame_data::FrameUniform,
+    ) {
+        let (device, queue) = (&context.device, &context.queue);
+        self.frame
+            .write(device, queue, bytemuck::bytes_of(frame_uniform));
+        self.media
+            .write(device, queue, bytemuck::cast_slice(&g.media));
+        self.lights
+            .write(device, queue, bytemuck::cast_slice(&g.lights));
+        self.materials
+            .write(device, queue, bytemuck::cast_slice(&g.materials));
+        let light_count = g.lights.len().max(1);
+        let mut light_bytes = vec![0u8; 256 * light_count];
+        for i in 0..light_count {
+            let u = LightUniform {
+                index: i as u32,
+                _pad: [0; 3],
+            };
+            light_bytes[256 * i..256 * i + 16].copy_from_slice(bytemuck::bytes_of(&u));
+        }
+        self.light_params.write(device, queue, &light_bytes);
+        self.objects
+            .write(device, queue, bytemuck::cast_slice(&g.objects));
+        while self.per_light.len() < g.per_light.len() {
+            let vertex = wgpu::BufferUsages::VERTEX;
+            self.per_light.push([
+                StreamBuffer::new("shadow volume", vertex),
+                StreamBuffer::new("dark caps", vertex),
+                StreamBuffer::new("flip surfaces", vertex),
+                StreamBuffer::new("paper planes", vertex),
+            ]);
+        }
+        for (l, b) in g.per_light.iter().zip(&mut self.per_light) {
+            b[0].write(device, queue, bytemuck::cast_slice(&l.volume));
+            b[1].write(device, queue, bytemuck::cast_slice(&l.dark_caps));
+            b[2].write(device, queue, bytemuck::cast_slice(&l.flips));
+            b[3].write(device, queue, bytemuck::cast_slice(&l.paper));
+        }
+    }
 }
 
 fn uniform_entry(binding: u32, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
@@ -699,6 +772,7 @@ impl Renderer {
             queries,
             timestamp_period: context.queue.get_timestamp_period(),
             nodes_per_pixel: 0,
+            buffers: FrameBuffers::new(),
         }
     }
 
@@ -951,7 +1025,7 @@ impl Renderer {
 
     /// Records and submits the GPU work of a frame; returns (stage, ms) per timed pass.
     fn encode_and_submit(
-        &self,
+        &mut self,
         context: &GpuContext,
         g: &FrameGeometry,
         mode: ShadowMode,
@@ -960,84 +1034,47 @@ impl Renderer {
         let t = self.targets.as_ref().expect("targets exist");
         let mut frame_uniform = g.frame;
         frame_uniform.lists = [t.capacity, 64, 0, 0];
-        let frame_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("frame uniform"),
-            contents: bytemuck::bytes_of(&frame_uniform),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let storage = |label: &str, bytes: &[u8]| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: if bytes.is_empty() { &[0u8; 64] } else { bytes },
-                usage: wgpu::BufferUsages::STORAGE,
-            })
-        };
-        let media = storage("media", bytemuck::cast_slice(&g.media));
-        let lights = storage("lights", bytemuck::cast_slice(&g.lights));
-        let materials = storage("materials", bytemuck::cast_slice(&g.materials));
-        let light_count = g.lights.len().max(1);
-        let mut light_bytes = vec![0u8; 256 * light_count];
-        for i in 0..light_count {
-            let u = LightUniform {
-                index: i as u32,
-                _pad: [0; 3],
-            };
-            light_bytes[256 * i..256 * i + 16].copy_from_slice(bytemuck::bytes_of(&u));
-        }
-        let light_params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("per-light uniforms"),
-            contents: &light_bytes,
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
+        self.buffers.upload(context, g, &frame_uniform);
+        let buffers = &self.buffers;
         let world_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("world bind group"),
             layout: &self.world_layout,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: frame_buffer.as_entire_binding(),
+                    resource: buffers.frame.buffer().as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: media.as_entire_binding(),
+                    resource: buffers.media.buffer().as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: lights.as_entire_binding(),
+                    resource: buffers.lights.buffer().as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
-                    resource: materials.as_entire_binding(),
+                    resource: buffers.materials.buffer().as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 4,
                     resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: &light_params,
+                        buffer: buffers.light_params.buffer(),
                         offset: 0,
                         size: wgpu::BufferSize::new(16),
                     }),
                 },
             ],
         });
-        let vertex_buffer = |label: &str, bytes: &[u8]| {
-            (!bytes.is_empty()).then(|| {
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(label),
-                    contents: bytes,
-                    usage: wgpu::BufferUsages::VERTEX,
-                })
-            })
-        };
-        let objects = vertex_buffer("object vertices", bytemuck::cast_slice(&g.objects));
-        let per_light: Vec<_> = g
-            .per_light
+        let objects = buffers.objects.non_empty();
+        let per_light: Vec<_> = buffers.per_light[..g.per_light.len()]
             .iter()
-            .map(|l| {
+            .map(|b| {
                 (
-                    vertex_buffer("shadow volume", bytemuck::cast_slice(&l.volume)),
-                    vertex_buffer("dark caps", bytemuck::cast_slice(&l.dark_caps)),
-                    vertex_buffer("flip surfaces", bytemuck::cast_slice(&l.flips)),
-                    vertex_buffer("paper planes", bytemuck::cast_slice(&l.paper)),
+                    b[0].non_empty(),
+                    b[1].non_empty(),
+                    b[2].non_empty(),
+                    b[3].non_empty(),
                 )
             })
             .collect();
@@ -1095,7 +1132,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if let Some(buffer) = &objects {
+            if let Some(buffer) = objects {
                 pass.set_pipeline(&self.prepass);
                 pass.set_bind_group(0, &world_group, &[0]);
                 pass.set_vertex_buffer(0, buffer.slice(..));
@@ -1122,7 +1159,7 @@ impl Renderer {
             pass.draw(0..3, 0..1);
         }
 
-        for (li, (volume, dark_caps, flips, paper)) in per_light.iter().enumerate() {
+        for (li, &(volume, dark_caps, flips, paper)) in per_light.iter().enumerate() {
             let offset = [(256 * li) as u32];
             let lg = &g.per_light[li];
             // Stage 3: stencil shadow volumes (z-fail).

@@ -19,37 +19,12 @@ const H: usize = 120;
 const NOISE: f64 = 3e-3;
 
 /// A sphere under a spot light (cone 25°, soft edge `soft_edge`°) in HG fog over a floor, seen
-/// from the side so that the beam, its soft band and the floor's lit disc fill the frame.
+/// from the side so that the beam, its soft band and the floor's lit disc fill the frame
+/// (`testdata/soft-spot.toml`, shared with the GPU test).
 fn spot_scene(soft_edge: f64) -> String {
-    format!(
-        r#"
-[camera]
-position = [0.5, 2.0, 6.5]
-look_at = [0.0, 1.4, 0.0]
-fov_y = 50.0
-[medium]
-kt = [0.12, 0.12, 0.12]
-albedo = [1.0, 1.0, 1.0]
-phase = "hg"
-g = 0.3
-[[lights]]
-name = "spot"
-type = "spot"
-position = [0.0, 4.2, 0.0]
-direction = [0.15, -1.0, 0.05]
-cone_angle = 25.0
-soft_edge = {soft_edge}
-intensity = [90.0, 85.0, 80.0]
-[[objects]]
-name = "sphere"
-uv_sphere = {{ radius = 0.5, segments = 32, rings = 16 }}
-translation = [0.1, 2.5, 0.0]
-[[objects]]
-name = "floor"
-box = {{ size = [12.0, 0.2, 12.0] }}
-translation = [0.0, -0.1, 0.0]
-"#
-    )
+    include_str!("../../../testdata/soft-spot.toml")
+        .replace("@SOFT_EDGE@", &format!("{soft_edge:?}"))
+        .replace("@CAMERA@", "[0.5, 2.0, 6.5]")
 }
 
 fn world(toml: &str) -> (World, scene::Frame) {

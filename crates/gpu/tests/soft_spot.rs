@@ -14,37 +14,12 @@ use gpu::{RenderOptions, Renderer, ShadowMode};
 const W: u32 = 256;
 const H: u32 = 192;
 
-/// A sphere under a spot light (cone 25°, soft edge `soft_edge`°) in HG fog over a floor.
+/// A sphere under a spot light (cone 25°, soft edge `soft_edge`°) in HG fog over a floor
+/// (`testdata/soft-spot.toml`, shared with the CPU test against the reference).
 fn spot_frame(soft_edge: f64, camera: [f64; 3]) -> scene::Frame {
-    let toml = format!(
-        r#"
-[camera]
-position = {camera:?}
-look_at = [0.0, 1.4, 0.0]
-fov_y = 50.0
-[medium]
-kt = [0.12, 0.1, 0.08]
-albedo = [1.0, 1.0, 1.0]
-phase = "hg"
-g = 0.3
-[[lights]]
-name = "spot"
-type = "spot"
-position = [0.0, 4.2, 0.0]
-direction = [0.15, -1.0, 0.05]
-cone_angle = 25.0
-soft_edge = {soft_edge}
-intensity = [90.0, 85.0, 80.0]
-[[objects]]
-name = "sphere"
-uv_sphere = {{ radius = 0.5, segments = 32, rings = 16 }}
-translation = [0.1, 2.5, 0.0]
-[[objects]]
-name = "floor"
-box = {{ size = [12.0, 0.2, 12.0] }}
-translation = [0.0, -0.1, 0.0]
-"#
-    );
+    let toml = include_str!("../../../testdata/soft-spot.toml")
+        .replace("@SOFT_EDGE@", &format!("{soft_edge:?}"))
+        .replace("@CAMERA@", &format!("{camera:?}"));
     scene::Scene::from_toml_str(&toml, "soft-spot.toml")
         .expect("scene parses")
         .frame(0.0)

@@ -703,4 +703,3 @@ fn triangle_point_distance(t: [DVec3; 3], p: DVec3) -> f64 {
     let (v, w) = (vb / den, vc / den);
     (p - (a + v * ab + w * ac)).length()
 }
-

@@ -175,3 +175,48 @@ fn bad_input_fails_with_a_message() {
         );
     }
 }
+
+#[test]
+fn an_evaluator_the_gpu_lacks_renders_on_the_cpu_unless_the_gpu_is_asked_for() {
+    // `exact` is CPU-only: with no --renderer the analytic CPU renderer draws the frame and
+    // says why (this holds with or without a GPU adapter); --renderer gpu is an error.
+    let out_png = temp("exact-evaluator.png");
+    let out = bin()
+        .args([
+            "render",
+            "sphere-spot",
+            "--size",
+            "32x24",
+            "--evaluator",
+            "exact",
+            "-o",
+        ])
+        .arg(&out_png)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("has no exact evaluator"), "{text}");
+    assert!(text.contains("with the analytic CPU renderer"), "{text}");
+    assert!(out_png.exists());
+    let refused = bin()
+        .args([
+            "render",
+            "sphere-spot",
+            "--size",
+            "32x24",
+            "--evaluator",
+            "exact",
+        ])
+        .args(["--renderer", "gpu", "-o"])
+        .arg(temp("refused.png"))
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("gl16, gl8 or taylor4"), "{err}");
+}

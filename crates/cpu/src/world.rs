@@ -133,7 +133,7 @@ impl World {
                 WorldLight {
                     position: l.position,
                     intensity: l.intensity.to_array(),
-                    soft_spot: l.spot.clone().filter(|s| s.soft_edge > 0.0),
+                    soft_spot: l.spot.clone().filter(scene::FrameSpot::has_soft_edge),
                     cone: cone_mesh
                         .as_ref()
                         .and_then(|m| Triangles::new(&[(Arc::clone(m), 0)])),

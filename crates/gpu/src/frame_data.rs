@@ -319,7 +319,7 @@ impl FrameGeometry {
                         v4(spot.direction, spot.cos_half_angle as f32),
                         [
                             spot.cos_inner as f32,
-                            if spot.soft_edge > 0.0 { 1.0 } else { 0.0 },
+                            if spot.has_soft_edge() { 1.0 } else { 0.0 },
                             0.0,
                             0.0,
                         ],

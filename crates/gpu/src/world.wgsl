@@ -304,8 +304,23 @@ fn triangle_point_distance(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, p: vec3<f32
         let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
         return length(p - (b + w * (c - b)));
     }
-    let denom = 1.0 / (va + vb + vc);
-    return length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
+    let den = va + vb + vc;
+    if !(abs(den) > 0.0) {
+        // Degenerate (collinear) triangle: the nearest of its three edges, as on the CPU.
+        let ab_d = segment_point_distance(a, b, p);
+        return min(min(ab_d, segment_point_distance(b, c, p)), segment_point_distance(a, c, p));
+    }
+    return length(p - (a + ab * (vb / den) + ac * (vc / den)));
+}
+
+fn segment_point_distance(u: vec3<f32>, v: vec3<f32>, p: vec3<f32>) -> f32 {
+    let d = v - u;
+    let l2 = dot(d, d);
+    var t = 0.0;
+    if l2 > 0.0 {
+        t = clamp(dot(p - u, d) / l2, 0.0, 1.0);
+    }
+    return length(p - (u + t * d));
 }
 
 // Whether a bounded medium other than slot `skip` may meet the light paths from the segment

@@ -112,6 +112,12 @@ pub struct FrameSpot {
 }
 
 impl FrameSpot {
+    /// Whether the renderers draw a soft edge (`soft_edge` > 0): only then is
+    /// [`FrameSpot::falloff`] applied; a hard spot is bounded by its cone mesh alone.
+    pub fn has_soft_edge(&self) -> bool {
+        self.soft_edge > 0.0
+    }
+
     /// Emission factor for a unit direction `w` leaving the light: 0 outside the cone, 1 inside
     /// the soft edge, smoothstep in between (on the cosine). With no soft edge: a hard step.
     pub fn falloff(&self, w: DVec3) -> f64 {

@@ -183,16 +183,7 @@ impl GpuContext {
     ) -> Result<Self, ContextError> {
         let info = adapter.get_info();
         let offered = adapter.features();
-        let downlevel = adapter.get_downlevel_capabilities();
-        if !downlevel
-            .flags
-            .contains(wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE)
-        {
-            return Err(ContextError::Unsuitable {
-                adapter: info.name.clone(),
-                missing: "writable storage buffers in fragment shaders".into(),
-            });
-        }
+        check_downlevel(&adapter)?;
         let wanted = wgpu::Features::FLOAT32_BLENDABLE
             | wgpu::Features::DEPTH32FLOAT_STENCIL8
             | wgpu::Features::TIMESTAMP_QUERY
@@ -219,6 +210,25 @@ impl GpuContext {
                 adapter: info.name.clone(),
                 source,
             })?;
+        Self::from_device(instance, adapter, device, queue)
+    }
+
+    /// Wraps a device the caller already opened, an engine's own, so that the renderer draws
+    /// with it. What the renderer uses comes from the features the device was created with:
+    /// `FLOAT32_BLENDABLE` for Rgba32Float targets (else Rgba16Float),
+    /// `DEPTH32FLOAT_STENCIL8` (else Depth24PlusStencil8) and `TIMESTAMP_QUERY` with
+    /// `TIMESTAMP_QUERY_INSIDE_ENCODERS` for GPU stage timings (else CPU-clock timings).
+    /// wgpu's default limits are enough; crossing lists are sized to the device's
+    /// `max_storage_buffer_binding_size`. Fails with [`ContextError::Unsuitable`] when the
+    /// adapter cannot write storage buffers from fragment shaders.
+    pub fn from_device(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+    ) -> Result<Self, ContextError> {
+        let info = adapter.get_info();
+        check_downlevel(&adapter)?;
         let features = device.features();
         Ok(Self {
             float32_blendable: features.contains(wgpu::Features::FLOAT32_BLENDABLE),
@@ -252,6 +262,20 @@ impl GpuContext {
     pub fn wait_idle(&self) {
         // An error here means the device was lost; the next submission reports it.
         let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+}
+
+/// What the renderer cannot do without: fragment shaders that write storage buffers (the
+/// exact mode's per-pixel crossing lists and the frame counters).
+fn check_downlevel(adapter: &wgpu::Adapter) -> Result<(), ContextError> {
+    let flags = adapter.get_downlevel_capabilities().flags;
+    if flags.contains(wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE) {
+        Ok(())
+    } else {
+        Err(ContextError::Unsuitable {
+            adapter: adapter.get_info().name,
+            missing: "writable storage buffers in fragment shaders".into(),
+        })
     }
 }
 

@@ -15,6 +15,10 @@
 //! [`Renderer::render_frame`] and draw [`Renderer::hdr_target`] to the surface with
 //! [`ToneMapPass`].
 //!
+//! An engine that has its own device wraps it with [`GpuContext::from_device`]; the renderer
+//! uses what that device was created with (wgpu's defaults are enough) and keeps to its
+//! limits.
+//!
 //! Adapter notes: lavapipe (Mesa 22.3) crashes in `vkCmdBeginDebugUtilsLabelEXT` when a debug
 //! group is pushed on an encoder that also writes timestamps, so the renderer labels its passes
 //! and resources but pushes no encoder debug groups. Vulkan lets `atan2` be 4096 ulp off and

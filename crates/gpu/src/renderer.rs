@@ -89,8 +89,6 @@ pub struct RenderOptions {
     /// Crossing-list pool size in nodes per pixel (exact mode), default 8; the pool grows by
     /// itself when a frame overflows it.
     pub nodes_per_pixel: u32,
-    /// Radiance target format; default `None`: the best the adapter blends.
-    pub format: Option<HdrFormat>,
 }
 
 impl Default for RenderOptions {
@@ -99,7 +97,6 @@ impl Default for RenderOptions {
             shadow_mode: ShadowMode::Exact,
             method: GpuMethod::Gl16,
             nodes_per_pixel: 8,
-            format: None,
         }
     }
 }
@@ -126,6 +123,22 @@ pub enum RenderError {
         width: u32,
         /// Height, pixels.
         height: u32,
+    },
+    /// An Rgba32Float target asked of a device that cannot blend it.
+    #[error(
+        "Rgba32Float radiance targets need the FLOAT32_BLENDABLE feature, which this device \
+         was not created with; use Rgba16Float"
+    )]
+    Unblendable,
+    /// An image side beyond the device's `max_texture_dimension_2d`.
+    #[error("image size {width}×{height} exceeds this device's largest texture side, {max}")]
+    TooLarge {
+        /// Width, pixels.
+        width: u32,
+        /// Height, pixels.
+        height: u32,
+        /// The device's limit, pixels.
+        max: u32,
     },
 }
 
@@ -460,8 +473,23 @@ struct PipelineDesc<'a> {
 }
 
 impl Renderer {
-    /// Compiles every pipeline on `context`.
+    /// Compiles every pipeline on `context`, for the best radiance target it can blend
+    /// ([`HdrFormat::best`]).
     pub fn new(context: &GpuContext) -> Renderer {
+        Self::build(context, HdrFormat::best(context))
+    }
+
+    /// Compiles every pipeline on `context` for radiance targets of `format`; the pipelines
+    /// are made for one format, so a renderer keeps it. Fails with
+    /// [`RenderError::Unblendable`] for Rgba32Float on a device that cannot blend it.
+    pub fn with_format(context: &GpuContext, format: HdrFormat) -> Result<Renderer, RenderError> {
+        if format == HdrFormat::Rgba32Float && !context.float32_blendable {
+            return Err(RenderError::Unblendable);
+        }
+        Ok(Self::build(context, format))
+    }
+
+    fn build(context: &GpuContext, hdr_format: HdrFormat) -> Renderer {
         let device = &context.device;
         let world_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("world bind group layout"),
@@ -504,7 +532,6 @@ impl Renderer {
         } else {
             wgpu::TextureFormat::Depth24PlusStencil8
         };
-        let hdr_format = HdrFormat::best(context);
         let scene_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene passes (passes.wgsl)"),
             source: wgpu::ShaderSource::Wgsl(scene_wgsl().into()),
@@ -791,14 +818,10 @@ impl Renderer {
         context: &GpuContext,
         width: u32,
         height: u32,
-        format: HdrFormat,
         nodes_per_pixel: u32,
     ) {
         let fits = self.targets.as_ref().is_some_and(|t| {
-            t.width == width
-                && t.height == height
-                && t.hdr.format == format
-                && self.nodes_per_pixel >= nodes_per_pixel
+            t.width == width && t.height == height && self.nodes_per_pixel >= nodes_per_pixel
         });
         if fits {
             return;
@@ -823,7 +846,7 @@ impl Renderer {
                 view_formats: &[],
             })
         };
-        let hdr = HdrTarget::new(context, width, height, format);
+        let hdr = HdrTarget::new(context, width, height, self.hdr_format);
         let gbuffer_position = texture(
             "gbuffer position+distance",
             wgpu::TextureFormat::Rgba32Float,
@@ -980,13 +1003,16 @@ impl Renderer {
         if width == 0 || height == 0 {
             return Err(RenderError::BadSize { width, height });
         }
+        let max = context.device.limits().max_texture_dimension_2d;
+        if width > max || height > max {
+            return Err(RenderError::TooLarge { width, height, max });
+        }
         let nodes = match options.method {
             GpuMethod::Gl16 => 16,
             GpuMethod::Gl8 => 8,
             GpuMethod::Taylor4 => crate::frame_data::TAYLOR4_CODE,
         };
-        let format = options.format.unwrap_or(self.hdr_format);
-        self.ensure_targets(context, width, height, format, options.nodes_per_pixel);
+        self.ensure_targets(context, width, height, options.nodes_per_pixel);
         let geometry = FrameGeometry::build(frame, width, height, nodes, &mut self.cache)?;
         let mut stats = FrameStats {
             shadow_planes: geometry.per_light.iter().map(|l| l.planes).sum(),

@@ -173,7 +173,6 @@ impl ViewState {
             shadow_mode: self.shadow_mode,
             method: self.method,
             nodes_per_pixel: self.nodes_per_pixel,
-            ..RenderOptions::default()
         }
     }
 

@@ -1,0 +1,105 @@
+//! The renderer on a device its caller opened, as an engine that already has one would: wgpu's
+//! default features and limits, wrapped with `GpuContext::from_device`. The renderer must fall
+//! back to what that device has (Rgba16Float targets, Depth24PlusStencil8, CPU-clock stages)
+//! and draw the same image as on the device it opens itself.
+//!
+//! Runs on lavapipe in CI; skips with a message only when there is no adapter and `CI` is unset.
+
+use gpu::{GpuContext, HdrFormat, RenderError, RenderOptions, Renderer};
+
+/// A Vulkan device with wgpu's defaults: no optional features, default limits.
+fn plain_device() -> GpuContext {
+    let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle();
+    descriptor.backends = wgpu::Backends::VULKAN;
+    let instance = wgpu::Instance::new(descriptor);
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        force_fallback_adapter: false,
+        compatible_surface: None,
+        apply_limit_buckets: false,
+    }))
+    .expect("test_context found a Vulkan adapter");
+    let (device, queue) =
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default()))
+            .expect("a device with default features and limits");
+    GpuContext::from_device(instance, adapter, device, queue).expect("lavapipe is suitable")
+}
+
+#[test]
+fn a_device_with_default_features_draws_the_image_the_renderers_own_device_draws() {
+    let Some(own) = gpu::test_context() else {
+        return;
+    };
+    let plain = plain_device();
+    assert!(!plain.float32_blendable && !plain.timestamps, "{plain:?}");
+    assert!(matches!(
+        Renderer::with_format(&plain, HdrFormat::Rgba32Float),
+        Err(RenderError::Unblendable)
+    ));
+
+    let frame = scene::builtin::load("sphere-spot").unwrap().frame(0.0);
+    let (w, h) = (128, 96);
+    let options = RenderOptions::default();
+    let mut on_plain = Renderer::new(&plain);
+    let (image, stats) = on_plain.render(&plain, &frame, w, h, &options).unwrap();
+    assert_eq!(
+        on_plain.hdr_target().unwrap().format,
+        HdrFormat::Rgba16Float,
+        "without FLOAT32_BLENDABLE the target is Rgba16Float"
+    );
+    // Without timestamp queries, stages 3–5 have no GPU clock and are left out; stages 1–2
+    // are on the CPU clock either way.
+    assert!(stats.stages.iter().all(|s| s.clock == "cpu"), "{stats:?}");
+    assert!(stats.shadow_planes > 0);
+
+    let (expected, _) = Renderer::new(&own)
+        .render(&own, &frame, w, h, &options)
+        .unwrap();
+    // The renderer's own device with Rgba16Float targets: what is left against `plain` is the
+    // depth format (Depth24PlusStencil8 against Depth32FloatStencil8).
+    let (own16, _) = Renderer::with_format(&own, HdrFormat::Rgba16Float)
+        .unwrap()
+        .render(&own, &frame, w, h, &options)
+        .unwrap();
+    let a = cpu::Image::from_pixels(w as usize, h as usize, image).unwrap();
+    let b = cpu::Image::from_pixels(w as usize, h as usize, expected).unwrap();
+    let c = cpu::Image::from_pixels(w as usize, h as usize, own16).unwrap();
+    // Only a surface-shadow boundary pixel could change with the depth precision (the shadow
+    // volumes' z-fail test); on lavapipe none does (measured: 0).
+    let depth = cpu::diff::compare(&a, &c).unwrap();
+    assert!(depth.relative_rmse <= 1e-3, "depth format: {depth:?}");
+    let m = cpu::diff::compare(&a, &b).unwrap();
+    eprintln!("default-feature device against the renderer's own: {m:?}");
+    // What is left is the target's storage. sphere-spot has one light, so each pixel is
+    // written four times (ambient fog, then added: Blinn–Phong, Γ on lit surfaces, the
+    // crossing-list resolve), and each f16 write rounds to 11 significant bits: at most half
+    // an ulp, 2^-11 of the value. Measured: 1.1e-3.
+    let bound = 4.0 * 2f64.powi(-11);
+    assert!(
+        m.relative_rmse <= bound,
+        "relative RMSE {}",
+        m.relative_rmse
+    );
+    assert!(
+        a.rgb.iter().any(|p| p[0] > 0.05),
+        "the image is lit: a black frame would agree with nothing"
+    );
+}
+
+#[test]
+fn an_image_beyond_the_devices_largest_texture_is_an_error_not_a_panic() {
+    if gpu::test_context().is_none() {
+        return;
+    }
+    let plain = plain_device();
+    let max = plain.device.limits().max_texture_dimension_2d;
+    let frame = scene::builtin::load("stacked-planes").unwrap().frame(0.0);
+    let err = Renderer::new(&plain)
+        .render(&plain, &frame, max + 1, 8, &RenderOptions::default())
+        .unwrap_err();
+    assert!(
+        matches!(err, RenderError::TooLarge { max: m, .. } if m == max),
+        "{err}"
+    );
+    assert!(err.to_string().contains(&max.to_string()), "{err}");
+}

@@ -5,6 +5,7 @@
 use clap::{Parser, Subcommand};
 
 mod accuracy;
+mod animate;
 mod bench;
 mod diff;
 mod inscatter;
@@ -33,6 +34,8 @@ enum Command {
     MeshInfo(mesh_info::Args),
     /// Render one frame of a scene to PNG (tone-mapped) or EXR (linear).
     Render(render::Args),
+    /// Render a frame sequence of a scene's animation (numbered PNG or EXR files).
+    Animate(animate::Args),
     /// Render the ground-truth reference image (slow), with its noise estimate.
     Reference(reference::Args),
     /// Compare an image against a reference: RMSE, relative RMSE, max abs, PSNR.
@@ -52,6 +55,7 @@ fn main() -> std::process::ExitCode {
         Command::Inscatter(args) => inscatter::run(args),
         Command::MeshInfo(args) => mesh_info::run(args),
         Command::Render(args) => render::run(args),
+        Command::Animate(args) => animate::run(args),
         Command::Reference(args) => reference::run(args),
         Command::Diff(args) => diff::run(args),
         Command::Scenes(args) => scenes::run(args),

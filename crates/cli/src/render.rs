@@ -41,14 +41,9 @@ pub enum Bounded {
     ConstantR,
 }
 
-/// Arguments of `render`.
-#[derive(clap::Args)]
-pub struct Args {
-    /// A built-in scene name (see `crepuscular scenes`) or a scene file (.toml, .gltf, .glb).
-    pub scene: String,
-    /// Output image: .png (tone-mapped) or .exr (linear HDR).
-    #[arg(short, long)]
-    pub output: PathBuf,
+/// How frames are drawn: the renderer and its options, shared by `render` and `animate`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct Settings {
     /// Renderer (default: gpu when a GPU adapter exists, otherwise cpu).
     #[arg(long, value_enum)]
     pub renderer: Option<Renderer>,
@@ -59,9 +54,6 @@ pub struct Args {
     /// Image size WxH in pixels (default: the scene's resolution).
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(usize, usize)>,
-    /// Time of the frame, seconds.
-    #[arg(long, default_value_t = 0.0)]
-    pub time: f64,
     /// In-scattering evaluator: taylor4, gl8, gl16, gl8-f32, gl16-f32, exact, quadrature.
     #[arg(long, default_value = "gl16")]
     pub evaluator: String,
@@ -77,6 +69,21 @@ pub struct Args {
     /// Screen tile size (pixels) for binning shadow planes (cpu renderer).
     #[arg(long, default_value_t = 16)]
     pub tile: usize,
+}
+
+/// Arguments of `render`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A built-in scene name (see `crepuscular scenes`) or a scene file (.toml, .gltf, .glb).
+    pub scene: String,
+    /// Output image: .png (tone-mapped) or .exr (linear HDR).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Time of the frame, seconds.
+    #[arg(long, default_value_t = 0.0)]
+    pub time: f64,
+    #[command(flatten)]
+    pub settings: Settings,
     /// Print the time spent preparing and rendering.
     #[arg(long)]
     pub timings: bool,
@@ -154,148 +161,211 @@ pub fn gpu_method_of(method: scatter::Method) -> Option<gpu::gamma::GpuMethod> {
     }
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
-    // Check the output name before any work.
-    cpu::image::FileFormat::from_path(&args.output)?;
-    let method = scatter::Method::parse(&args.evaluator)
-        .with_context(|| format!("--evaluator '{}'", args.evaluator))?;
-    let shadow_mode = gpu::ShadowMode::parse(&args.shadow_mode)?;
-    let (_, frame) = load_frame(&args.scene, args.time)?;
-    let (w, h) = image_size(args.size, &frame);
-    let gpu_method = gpu_method_of(method);
-    let mut gpu_context = None;
-    let renderer = match args.renderer {
-        Some(Renderer::Cpu) => Renderer::Cpu,
-        Some(Renderer::Reference) => Renderer::Reference,
-        Some(Renderer::Gpu) if gpu_method.is_none() => bail!(
-            "the gpu renderer evaluates Γ with gl16, gl8 or taylor4, not {method}; use \
-             --renderer cpu for other evaluators"
-        ),
-        None if gpu_method.is_none() => {
-            eprintln!(
-                "note: the gpu renderer has no {method} evaluator (gl16, gl8, taylor4); using \
-                 the analytic CPU renderer"
-            );
-            Renderer::Cpu
+/// The renderer a [`Settings`] chose, opened once and kept for any number of frames (the GPU
+/// renderer keeps its pipelines, buffers and silhouette cache from frame to frame).
+pub struct FrameRenderer {
+    drawer: Drawer,
+    /// Print per-frame details: the reference's progress bar and noise, `--timings`.
+    pub verbose: bool,
+    /// Print each frame's preparation and render times.
+    pub timings: bool,
+    printed: std::collections::HashSet<String>,
+}
+
+enum Drawer {
+    Gpu {
+        context: Box<gpu::GpuContext>,
+        renderer: Box<gpu::Renderer>,
+        options: gpu::RenderOptions,
+    },
+    Cpu(AnalyticOptions),
+    Reference(ReferenceOptions),
+}
+
+impl FrameRenderer {
+    /// Parses the evaluator and shadow mode, picks the renderer (with the fallbacks `render`
+    /// documents, said on stderr) and opens the GPU if it is the one.
+    pub fn open(settings: &Settings) -> anyhow::Result<FrameRenderer> {
+        let method = scatter::Method::parse(&settings.evaluator)
+            .with_context(|| format!("--evaluator '{}'", settings.evaluator))?;
+        let shadow_mode = gpu::ShadowMode::parse(&settings.shadow_mode)?;
+        if settings.spp == 0 || settings.spp > 1 << 20 {
+            bail!("--spp {} must be between 1 and 1048576", settings.spp);
         }
-        Some(Renderer::Gpu) | None => match open_gpu_or_fallback(&gpu::ContextOptions::default()) {
-            Some(context) => {
-                gpu_context = Some(context);
-                Renderer::Gpu
-            }
-            None => Renderer::Cpu,
-        },
-    };
-    let image = match renderer {
-        Renderer::Gpu => {
-            let context = gpu_context.as_ref().expect("opened above");
-            let gpu_method = gpu_method.expect("checked when the renderer was chosen");
-            let t0 = Instant::now();
-            let mut renderer = gpu::Renderer::new(context);
-            let options = gpu::RenderOptions {
-                shadow_mode,
-                method: gpu_method,
-                ..Default::default()
-            };
-            let (rgb, stats) = renderer.render(context, &frame, w as u32, h as u32, &options)?;
-            for note in renderer.notes() {
-                eprintln!("note: {note}");
-            }
-            if stats.pixel_overflow > 0 {
-                eprintln!(
-                    "note: {} pixels had more shadow-plane crossings than the resolve holds",
-                    stats.pixel_overflow
-                );
-            }
-            if args.timings {
-                eprintln!(
-                    "gpu ({}), {} mode: {:.1} ms with pipeline creation, {} shadow planes, {}x{}",
-                    context.adapter_description(),
-                    shadow_mode.name(),
-                    t0.elapsed().as_secs_f64() * 1e3,
-                    stats.shadow_planes,
-                    w,
-                    h
-                );
-                for s in &stats.stages {
-                    eprintln!(
-                        "  stage {} {}: {:.3} ms ({} clock)",
-                        s.stage, s.name, s.ms, s.clock
-                    );
-                }
-            }
-            Image::from_pixels(w, h, rgb)?
-        }
-        Renderer::Cpu => {
-            let t0 = Instant::now();
-            let world = World::new(&frame);
-            let options = AnalyticOptions {
+        let gpu_method = gpu_method_of(method);
+        let cpu = || {
+            Drawer::Cpu(AnalyticOptions {
                 method,
-                lit: match args.lit {
+                lit: match settings.lit {
                     Lit::Direct => LitIntegration::Direct,
                     Lit::Differences => LitIntegration::Differences,
                 },
-                bounded: match args.bounded {
+                bounded: match settings.bounded {
                     Bounded::Exact => BoundedModel::Exact,
                     Bounded::ConstantR => BoundedModel::ConstantR,
                 },
-                tile: args.tile.max(1),
-            };
-            let t1 = Instant::now();
-            let (image, stats) = cpu::analytic::render(&world, w, h, &options);
-            let t2 = Instant::now();
-            for note in &world.notes {
-                eprintln!("note: {note}");
-            }
-            if let Some(note) = stats.note() {
-                eprintln!("note: {note}");
-            }
-            if args.timings {
+                tile: settings.tile.max(1),
+            })
+        };
+        let drawer = match settings.renderer {
+            Some(Renderer::Cpu) => cpu(),
+            Some(Renderer::Reference) => Drawer::Reference(ReferenceOptions {
+                spp: settings.spp,
+                seed: 0,
+            }),
+            Some(Renderer::Gpu) if gpu_method.is_none() => bail!(
+                "the gpu renderer evaluates Γ with gl16, gl8 or taylor4, not {method}; use \
+                 --renderer cpu for other evaluators"
+            ),
+            None if gpu_method.is_none() => {
                 eprintln!(
-                    "prepare {:.1} ms (BVHs, casters), render {:.1} ms ({} shadow planes and caps, \
-                     {} tile entries), {}x{}, {} threads",
-                    (t1 - t0).as_secs_f64() * 1e3,
-                    (t2 - t1).as_secs_f64() * 1e3,
-                    stats.flip_surfaces,
-                    stats.bin_entries,
-                    w,
-                    h,
-                    rayon::current_num_threads()
+                    "note: the gpu renderer has no {method} evaluator (gl16, gl8, taylor4); \
+                     using the analytic CPU renderer"
                 );
+                cpu()
             }
-            image
-        }
-        Renderer::Reference => {
-            let world = World::new(&frame);
-            for note in &world.notes {
-                eprintln!("note: {note}");
+            Some(Renderer::Gpu) | None => {
+                match open_gpu_or_fallback(&gpu::ContextOptions::default()) {
+                    Some(context) => Drawer::Gpu {
+                        renderer: Box::new(gpu::Renderer::new(&context)),
+                        context: Box::new(context),
+                        options: gpu::RenderOptions {
+                            shadow_mode,
+                            method: gpu_method.expect("checked above"),
+                            ..Default::default()
+                        },
+                    },
+                    None => cpu(),
+                }
             }
-            let out = crate::reference::render_with_progress(
-                &world,
-                w,
-                h,
-                &ReferenceOptions {
-                    spp: args.spp,
-                    seed: 0,
-                },
-            )?;
-            eprintln!(
-                "estimated relative RMSE (noise) {:.3e} at {} spp",
-                out.relative_noise, out.spp
-            );
-            out.image
+        };
+        Ok(FrameRenderer {
+            drawer,
+            verbose: false,
+            timings: false,
+            printed: Default::default(),
+        })
+    }
+
+    /// Which renderer this is, for the closing message.
+    pub fn describe(&self) -> String {
+        match &self.drawer {
+            Drawer::Gpu {
+                context, options, ..
+            } => format!(
+                "the gpu renderer ({}, {} shadow planes)",
+                context.adapter_description(),
+                options.shadow_mode.name()
+            ),
+            Drawer::Cpu(_) => "the analytic CPU renderer".to_string(),
+            Drawer::Reference(_) => "the reference renderer".to_string(),
         }
-    };
+    }
+
+    /// Prints a note once, however many frames raise it.
+    fn note(&mut self, note: String) {
+        if self.printed.insert(note.clone()) {
+            eprintln!("note: {note}");
+        }
+    }
+
+    /// Draws `frame` at `w` × `h` and returns its linear radiance.
+    pub fn draw(&mut self, frame: &scene::Frame, w: usize, h: usize) -> anyhow::Result<Image> {
+        let mut notes = Vec::new();
+        let image = match &mut self.drawer {
+            Drawer::Gpu {
+                context,
+                renderer,
+                options,
+            } => {
+                let t0 = Instant::now();
+                let (rgb, stats) = renderer.render(context, frame, w as u32, h as u32, options)?;
+                notes.extend(renderer.notes().iter().cloned());
+                if stats.pixel_overflow > 0 {
+                    eprintln!(
+                        "note: {} pixels had more shadow-plane crossings than the resolve holds",
+                        stats.pixel_overflow
+                    );
+                }
+                if self.timings {
+                    eprintln!(
+                        "gpu ({}), {} mode: {:.1} ms with pipeline creation, {} shadow planes, \
+                         {}x{}",
+                        context.adapter_description(),
+                        options.shadow_mode.name(),
+                        t0.elapsed().as_secs_f64() * 1e3,
+                        stats.shadow_planes,
+                        w,
+                        h
+                    );
+                    for s in &stats.stages {
+                        eprintln!(
+                            "  stage {} {}: {:.3} ms ({} clock)",
+                            s.stage, s.name, s.ms, s.clock
+                        );
+                    }
+                }
+                Image::from_pixels(w, h, rgb)?
+            }
+            Drawer::Cpu(options) => {
+                let t0 = Instant::now();
+                let world = World::new(frame);
+                let t1 = Instant::now();
+                let (image, stats) = cpu::analytic::render(&world, w, h, options);
+                let t2 = Instant::now();
+                notes.extend(world.notes.iter().cloned());
+                notes.extend(stats.note());
+                if self.timings {
+                    eprintln!(
+                        "prepare {:.1} ms (BVHs, casters), render {:.1} ms ({} shadow planes and \
+                         caps, {} tile entries), {}x{}, {} threads",
+                        (t1 - t0).as_secs_f64() * 1e3,
+                        (t2 - t1).as_secs_f64() * 1e3,
+                        stats.flip_surfaces,
+                        stats.bin_entries,
+                        w,
+                        h,
+                        rayon::current_num_threads()
+                    );
+                }
+                image
+            }
+            Drawer::Reference(options) => {
+                let world = World::new(frame);
+                notes.extend(world.notes.iter().cloned());
+                if self.verbose {
+                    let out = crate::reference::render_with_progress(&world, w, h, options)?;
+                    eprintln!(
+                        "estimated relative RMSE (noise) {:.3e} at {} spp",
+                        out.relative_noise, out.spp
+                    );
+                    out.image
+                } else {
+                    cpu::reference::render(&world, w, h, options, &|_| {}).image
+                }
+            }
+        };
+        for note in notes {
+            self.note(note);
+        }
+        Ok(image)
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    // Check the output name before any work.
+    cpu::image::FileFormat::from_path(&args.output)?;
+    let (_, frame) = load_frame(&args.scene, args.time)?;
+    let (w, h) = image_size(args.settings.size, &frame);
+    let mut renderer = FrameRenderer::open(&args.settings)?;
+    renderer.verbose = true;
+    renderer.timings = args.timings;
+    let image = renderer.draw(&frame, w, h)?;
     write_image(&args.output, &image, &frame.tone_mapping)?;
-    let by = match (renderer, gpu_context.as_ref()) {
-        (Renderer::Gpu, Some(context)) => format!(
-            "the gpu renderer ({}, {} shadow planes)",
-            context.adapter_description(),
-            shadow_mode.name()
-        ),
-        (Renderer::Reference, _) => "the reference renderer".to_string(),
-        _ => "the analytic CPU renderer".to_string(),
-    };
-    eprintln!("wrote {} ({w}x{h}) with {by}", args.output.display());
+    eprintln!(
+        "wrote {} ({w}x{h}) with {}",
+        args.output.display(),
+        renderer.describe()
+    );
     Ok(())
 }

@@ -148,7 +148,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let frame = scene.frame(time_of(i));
         let image = renderer
             .draw(&frame, w, h)
-            .with_context(|| format!("frame {i} (t = {} s)", time_of(i)))?;
+            .with_context(|| format!("frame {i} (t = {:.3} s)", time_of(i)))?;
         let path = pattern.path(i);
         write_image(&path, &image, &frame.tone_mapping)
             .with_context(|| format!("cannot write '{}'", path.display()))?;
@@ -157,8 +157,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let seconds = t0.elapsed().as_secs_f64();
     eprintln!(
-        "wrote {frames} frames {} … {} ({w}x{h}, t = {} … {} s at {} fps) with {} in {:.1} s \
-         ({:.1} ms per frame)",
+        "wrote {frames} frames {} … {} ({w}x{h}, t = {:.3} … {:.3} s at {} fps) with {} in \
+         {:.1} s ({:.1} ms per frame)",
         pattern.path(0).display(),
         pattern.path(frames - 1).display(),
         time_of(0),

@@ -226,15 +226,28 @@ impl FrameRenderer {
             }
             Some(Renderer::Gpu) | None => {
                 match open_gpu_or_fallback(&gpu::ContextOptions::default()) {
-                    Some(context) => Drawer::Gpu {
-                        renderer: Box::new(gpu::Renderer::new(&context)),
-                        context: Box::new(context),
-                        options: gpu::RenderOptions {
-                            shadow_mode,
-                            method: gpu_method.expect("checked above"),
-                            ..Default::default()
-                        },
-                    },
+                    Some(context) => {
+                        if settings.renderer.is_none()
+                            && context.info.device_type == gpu::wgpu::DeviceType::Cpu
+                        {
+                            // Measured here: lavapipe draws the built-in scenes 3 to 21 times
+                            // slower than the analytic CPU renderer (README).
+                            eprintln!(
+                                "note: {} is a software rasterizer; --renderer cpu is usually \
+                                 faster on this machine",
+                                context.info.name
+                            );
+                        }
+                        Drawer::Gpu {
+                            renderer: Box::new(gpu::Renderer::new(&context)),
+                            context: Box::new(context),
+                            options: gpu::RenderOptions {
+                                shadow_mode,
+                                method: gpu_method.expect("checked above"),
+                                ..Default::default()
+                            },
+                        }
+                    }
                     None => cpu(),
                 }
             }

@@ -168,9 +168,10 @@ pub struct LightGeometry {
     pub volume: Vec<[f32; 4]>,
     /// Back caps at infinity (w = 0), reversed winding.
     pub dark_caps: Vec<[f32; 4]>,
-    /// Flip surfaces as triangles with their planes (exact mode).
+    /// Flip surfaces as triangles with their planes (exact mode; empty in paper mode).
     pub flips: Vec<FlipVertex>,
-    /// Flip surfaces sorted back to front in the paper's order (paper mode).
+    /// Flip surfaces sorted back to front in the paper's order (paper mode; empty in exact
+    /// mode).
     pub paper: Vec<FlipVertex>,
     /// Number of shadow planes.
     pub planes: usize,
@@ -201,6 +202,10 @@ pub struct GeometryCache {
     casters: HashMap<ObjectId, CachedCaster>,
     cones: HashMap<usize, (u64, Caster, std::sync::Arc<geometry::Mesh>)>,
     silhouettes: SilhouetteCache,
+    /// The vertex arrays of the last frame, cleared and refilled by the next one so that a
+    /// frame allocates (and faults in) no new memory once the sizes have settled.
+    spare_lights: Vec<LightGeometry>,
+    spare_objects: Vec<ObjectVertex>,
     /// Human-readable notes (casters the renderer could not use), deduplicated.
     pub notes: Vec<String>,
 }
@@ -256,12 +261,15 @@ fn plane_of(normal: DVec3, point: DVec3) -> [f32; 4] {
 impl FrameGeometry {
     /// Builds the GPU data of `frame` for a `width` × `height` image with `nodes`-point
     /// Gauss–Legendre (8 or 16) or, with `nodes` = [`TAYLOR4_CODE`], the paper's Taylor-4
-    /// where its assumptions hold; runs stages 1 and 2 on the CPU.
+    /// where its assumptions hold; runs stages 1 and 2 on the CPU. The flip surfaces are
+    /// built for one shadow mode: in the paper's order when `paper_order`, else unordered
+    /// for the exact mode's crossing lists.
     pub fn build(
         frame: &Frame,
         width: u32,
         height: u32,
         nodes: u32,
+        paper_order: bool,
         cache: &mut GeometryCache,
     ) -> Result<FrameGeometry, FrameError> {
         if frame.media.len() > MAX_BOUNDED_MEDIA {
@@ -379,9 +387,11 @@ impl FrameGeometry {
         let mut back = Vec::new();
         for (li, light) in frame.lights.iter().enumerate() {
             let s = light.position;
-            let mut g = LightGeometry::default();
-            // (order key, triangles) of paper-mode surfaces.
-            let mut paper_items: Vec<(f64, Vec<FlipVertex>)> = Vec::new();
+            let mut g = cache.spare_lights.pop().unwrap_or_default();
+            g.clear();
+            // Paper mode: (order key, first vertex, vertex count) of each surface in `g.flips`,
+            // which is gathered into `g.paper` in that order at the end.
+            let mut paper_items: Vec<(f64, u32, u32)> = Vec::new();
             for (key, sil, drawn) in &silhouettes[li] {
                 let Some(caster) = cache.caster_by_key(li, *key) else {
                     continue;
@@ -397,10 +407,12 @@ impl FrameGeometry {
                         position: v.to_array(),
                         plane: pl,
                     };
+                    let first = g.flips.len() as u32;
                     emit(&quad, &mut g.flips, flip);
-                    let mut tris = Vec::with_capacity(6);
-                    emit(&quad, &mut tris, flip);
-                    paper_items.push((p.order_key(o), tris));
+                    if paper_order {
+                        let count = g.flips.len() as u32 - first;
+                        paper_items.push((p.order_key(o), first, count));
+                    }
                 }
                 front.clear();
                 back.clear();
@@ -426,24 +438,33 @@ impl FrameGeometry {
                             position: v.to_array(),
                             plane: pl,
                         };
+                        let first = g.flips.len() as u32;
                         emit(tri, &mut g.flips, flip);
-                        let centroid = (p[0] + p[1] + p[2]) / 3.0;
-                        let mut tris = Vec::with_capacity(3);
-                        emit(tri, &mut tris, flip);
-                        paper_items.push((order_key(s, o, centroid), tris));
+                        if paper_order {
+                            let centroid = (p[0] + p[1] + p[2]) / 3.0;
+                            paper_items.push((order_key(s, o, centroid), first, 3));
+                        }
                     }
                 }
             }
-            paper_items.sort_by(|a, b| a.0.total_cmp(&b.0));
-
-            g.paper = paper_items.into_iter().flat_map(|(_, t)| t).collect();
+            if paper_order {
+                paper_items.sort_by(|a, b| a.0.total_cmp(&b.0));
+                for &(_, first, count) in &paper_items {
+                    g.paper
+                        .extend_from_slice(&g.flips[first as usize..(first + count) as usize]);
+                }
+                // The exact mode's unordered list is not drawn in paper mode.
+                g.flips.clear();
+            }
             per_light.push(g);
         }
         let stage2 = t2.elapsed().as_secs_f64();
 
         // Drawn triangles and materials.
         let mut materials = Vec::new();
-        let mut objects = Vec::with_capacity(frame.triangle_count() * 3);
+        let mut objects = std::mem::take(&mut cache.spare_objects);
+        objects.clear();
+        objects.reserve(frame.triangle_count() * 3);
         for obj in frame.objects.iter().filter(|o| o.visible) {
             let index = materials.len() as u32;
             let m = &obj.material;
@@ -502,7 +523,23 @@ fn lookup_caster<'a>(
     casters.get(&ObjectId(key as u32)).map(|c| &c.caster)
 }
 
+impl LightGeometry {
+    fn clear(&mut self) {
+        self.volume.clear();
+        self.dark_caps.clear();
+        self.flips.clear();
+        self.paper.clear();
+        self.planes = 0;
+    }
+}
+
 impl GeometryCache {
+    /// Takes back a frame's vertex arrays (after their upload) for the next frame to refill.
+    pub fn recycle(&mut self, geometry: FrameGeometry) {
+        self.spare_lights = geometry.per_light;
+        self.spare_objects = geometry.objects;
+    }
+
     /// Brings the casters up to date with `frame`: new ones built, moved ones re-placed.
     fn update_casters(&mut self, frame: &Frame) {
         for obj in frame.objects.iter().filter(|o| o.casts_shadow) {

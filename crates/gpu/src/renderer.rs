@@ -1013,18 +1013,23 @@ impl Renderer {
             GpuMethod::Taylor4 => crate::frame_data::TAYLOR4_CODE,
         };
         self.ensure_targets(context, width, height, options.nodes_per_pixel);
-        let geometry = FrameGeometry::build(frame, width, height, nodes, &mut self.cache)?;
+        let paper_order = options.shadow_mode == ShadowMode::Paper;
+        let geometry =
+            FrameGeometry::build(frame, width, height, nodes, paper_order, &mut self.cache)?;
         let mut stats = FrameStats {
             shadow_planes: geometry.per_light.iter().map(|l| l.planes).sum(),
             ..Default::default()
         };
-        let timestamps = self.encode_and_submit(context, &geometry, options.shadow_mode)?;
+        let timestamps = self.encode_and_submit(context, &geometry, options.shadow_mode);
+        let cpu_times = geometry.cpu;
+        self.cache.recycle(geometry);
+        let timestamps = timestamps?;
         let counters = self.read_counters(context)?;
         stats.list_nodes = counters[0];
         stats.list_overflow = counters[1];
         stats.pixel_overflow = counters[2];
         stats.inconsistent_walks = counters[3];
-        stats.stages = stage_times(geometry.cpu, timestamps);
+        stats.stages = stage_times(cpu_times, timestamps);
         stats.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         Ok(stats)
     }

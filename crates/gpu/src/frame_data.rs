@@ -206,8 +206,46 @@ pub struct GeometryCache {
     /// frame allocates (and faults in) no new memory once the sizes have settled.
     spare_lights: Vec<LightGeometry>,
     spare_objects: Vec<ObjectVertex>,
+    /// What `spare_objects` holds, when it holds the last frame's drawn triangles: per drawn
+    /// object its id, placement version and both meshes (held, so that a freed mesh's
+    /// address cannot come back as another's).
+    spare_objects_key: Option<Vec<DrawnKey>>,
+    /// Bumped each time the drawn triangles are rebuilt.
+    objects_generation: u64,
     /// Human-readable notes (casters the renderer could not use), deduplicated.
     pub notes: Vec<String>,
+}
+
+/// A drawn object as far as its triangles go (see `GeometryCache::spare_objects_key`).
+#[derive(Clone)]
+struct DrawnKey {
+    id: ObjectId,
+    version: u64,
+    casts_shadow: bool,
+    mesh: std::sync::Arc<geometry::Mesh>,
+    object_mesh: std::sync::Arc<geometry::Mesh>,
+}
+
+impl DrawnKey {
+    fn of(obj: &scene::FrameObject) -> DrawnKey {
+        DrawnKey {
+            id: obj.id,
+            version: obj.version,
+            casts_shadow: obj.casts_shadow,
+            mesh: std::sync::Arc::clone(&obj.mesh),
+            object_mesh: std::sync::Arc::clone(&obj.object_mesh),
+        }
+    }
+}
+
+impl PartialEq for DrawnKey {
+    fn eq(&self, other: &DrawnKey) -> bool {
+        self.id == other.id
+            && self.version == other.version
+            && self.casts_shadow == other.casts_shadow
+            && std::sync::Arc::ptr_eq(&self.mesh, &other.mesh)
+            && std::sync::Arc::ptr_eq(&self.object_mesh, &other.object_mesh)
+    }
 }
 
 /// Everything a frame uploads.
@@ -222,6 +260,9 @@ pub struct FrameGeometry {
     pub materials: Vec<MaterialGpu>,
     /// Drawn triangles, three vertices each.
     pub objects: Vec<ObjectVertex>,
+    /// Changes whenever `objects` was rebuilt; the same value means the same triangles as
+    /// the frame that had it, so a renderer may keep its uploaded copy.
+    pub objects_generation: u64,
     /// Per light.
     pub per_light: Vec<LightGeometry>,
     /// Stage 1 and 2 CPU times.
@@ -462,9 +503,19 @@ impl FrameGeometry {
 
         // Drawn triangles and materials.
         let mut materials = Vec::new();
+        let drawn_key: Vec<DrawnKey> = frame
+            .objects
+            .iter()
+            .filter(|o| o.visible)
+            .map(DrawnKey::of)
+            .collect();
         let mut objects = std::mem::take(&mut cache.spare_objects);
-        objects.clear();
-        objects.reserve(frame.triangle_count() * 3);
+        let unchanged = cache.spare_objects_key.take().as_deref() == Some(&drawn_key[..]);
+        if !unchanged {
+            objects.clear();
+            objects.reserve(frame.triangle_count() * 3);
+            cache.objects_generation += 1;
+        }
         for obj in frame.objects.iter().filter(|o| o.visible) {
             let index = materials.len() as u32;
             let m = &obj.material;
@@ -472,6 +523,9 @@ impl FrameGeometry {
                 diffuse: v4(m.diffuse, m.shininess as f32),
                 specular: v4(m.specular, 0.0),
             });
+            if unchanged {
+                continue;
+            }
             let mesh = cache.drawn_mesh(obj);
             for t in &mesh.triangles {
                 let p = t.map(|i| mesh.positions[i as usize]);
@@ -488,12 +542,14 @@ impl FrameGeometry {
         if materials.is_empty() {
             materials.push(bytemuck::Zeroable::zeroed());
         }
+        cache.spare_objects_key = Some(drawn_key);
         Ok(FrameGeometry {
             frame: uniform,
             media,
             lights,
             materials,
             objects,
+            objects_generation: cache.objects_generation,
             per_light,
             cpu: CpuStageTimes {
                 silhouettes: stage1,
@@ -537,7 +593,11 @@ impl GeometryCache {
     /// Takes back a frame's vertex arrays (after their upload) for the next frame to refill.
     pub fn recycle(&mut self, geometry: FrameGeometry) {
         self.spare_lights = geometry.per_light;
-        self.spare_objects = geometry.objects;
+        if geometry.objects_generation == self.objects_generation {
+            self.spare_objects = geometry.objects;
+        } else {
+            self.spare_objects_key = None;
+        }
     }
 
     /// Brings the casters up to date with `frame`: new ones built, moved ones re-placed.

@@ -352,6 +352,8 @@ struct FrameBuffers {
     materials: StreamBuffer,
     light_params: StreamBuffer,
     objects: StreamBuffer,
+    /// The [`FrameGeometry::objects_generation`] whose triangles `objects` holds.
+    objects_generation: Option<u64>,
     /// Per light: shadow volume, dark caps, flip surfaces, paper planes.
     per_light: Vec<[StreamBuffer; 4]>,
 }
@@ -366,6 +368,7 @@ impl FrameBuffers {
             materials: StreamBuffer::new("materials", storage),
             light_params: StreamBuffer::new("per-light uniforms", wgpu::BufferUsages::UNIFORM),
             objects: StreamBuffer::new("object vertices", wgpu::BufferUsages::VERTEX),
+            objects_generation: None,
             per_light: Vec::new(),
         }
     }
@@ -396,8 +399,12 @@ impl FrameBuffers {
             light_bytes[256 * i..256 * i + 16].copy_from_slice(bytemuck::bytes_of(&u));
         }
         self.light_params.write(device, queue, &light_bytes);
-        self.objects
-            .write(device, queue, bytemuck::cast_slice(&g.objects));
+        // Drawn triangles only when they changed (static scenes, or only lights moving).
+        if self.objects_generation != Some(g.objects_generation) {
+            self.objects
+                .write(device, queue, bytemuck::cast_slice(&g.objects));
+            self.objects_generation = Some(g.objects_generation);
+        }
         while self.per_light.len() < g.per_light.len() {
             let vertex = wgpu::BufferUsages::VERTEX;
             self.per_light.push([

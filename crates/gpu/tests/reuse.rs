@@ -1,7 +1,8 @@
 //! One renderer kept across frames of different scenes, sizes and shadow modes draws each frame
 //! as a fresh renderer does. The renderer keeps its targets, frame buffers, caster and
-//! silhouette caches and the last frame's vertex arrays (refilled, not reallocated); anything
-//! left over from an earlier frame would show here as a difference.
+//! silhouette caches, the last frame's vertex arrays (refilled, not reallocated) and, while no
+//! drawn object moved, its uploaded drawn triangles; anything left over from an earlier frame
+//! would show here as a difference.
 //!
 //! Runs on lavapipe in CI; skips with a message only when there is no adapter and `CI` is unset.
 
@@ -12,17 +13,31 @@ fn a_reused_renderer_draws_what_a_fresh_one_draws() {
     let Some(context) = gpu::test_context() else {
         return;
     };
-    let frames = [
-        ("two-pens", 0.0, 64, 48, ShadowMode::Exact),
+    // Each scene is loaded once, so frames of one scene share its meshes as an animation's
+    // do: the drawn triangles of a frame whose objects did not move are kept, not rebuilt.
+    let scenes: std::collections::HashMap<&str, scene::Scene> = ["two-pens", "sphere-spot"]
+        .into_iter()
+        .map(|n| (n, scene::builtin::load(n).unwrap()))
+        .collect();
+    let hide_sphere = |f: &mut scene::Frame| f.objects[0].visible = false;
+    let keep = |_: &mut scene::Frame| {};
+    type Tweak<'a> = &'a dyn Fn(&mut scene::Frame);
+    let frames: [(&str, f64, u32, u32, ShadowMode, Tweak); 7] = [
+        ("two-pens", 0.0, 64, 48, ShadowMode::Exact, &keep),
         // Fewer casters and planes than the frame before, then more again.
-        ("sphere-spot", 0.0, 64, 48, ShadowMode::Exact),
-        ("two-pens", 0.5, 64, 48, ShadowMode::Paper),
-        ("two-pens", 0.5, 48, 40, ShadowMode::Exact),
-        ("sphere-spot", 0.0, 64, 48, ShadowMode::Paper),
+        ("sphere-spot", 0.0, 64, 48, ShadowMode::Exact, &keep),
+        // Nothing moved: the kept triangles are drawn.
+        ("sphere-spot", 0.0, 64, 48, ShadowMode::Paper, &keep),
+        // One object fewer drawn (it still casts its shadow).
+        ("sphere-spot", 0.0, 64, 48, ShadowMode::Exact, &hide_sphere),
+        ("two-pens", 0.5, 64, 48, ShadowMode::Paper, &keep),
+        ("two-pens", 0.5, 48, 40, ShadowMode::Exact, &keep),
+        ("sphere-spot", 0.0, 64, 48, ShadowMode::Paper, &keep),
     ];
     let mut kept = Renderer::new(&context);
-    for (name, time, w, h, shadow_mode) in frames {
-        let frame = scene::builtin::load(name).unwrap().frame(time);
+    for (name, time, w, h, shadow_mode, tweak) in frames {
+        let mut frame = scenes[name].frame(time);
+        tweak(&mut frame);
         let options = RenderOptions {
             shadow_mode,
             ..Default::default()

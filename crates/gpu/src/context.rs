@@ -218,7 +218,9 @@ impl GpuContext {
     /// `FLOAT32_BLENDABLE` for Rgba32Float targets (else Rgba16Float),
     /// `DEPTH32FLOAT_STENCIL8` (else Depth24PlusStencil8) and `TIMESTAMP_QUERY` with
     /// `TIMESTAMP_QUERY_INSIDE_ENCODERS` for GPU stage timings (else CPU-clock timings).
-    /// wgpu's default limits are enough; crossing lists are sized to the device's
+    /// wgpu's default limits are enough for images up to about 5792 × 5792 (the crossing-list
+    /// heads, 4 bytes a pixel, are bound whole; larger images get
+    /// [`crate::RenderError::TooLarge`]); the crossing-list pool is sized to the device's
     /// `max_storage_buffer_binding_size`. Fails with [`ContextError::Unsuitable`] when the
     /// adapter cannot write storage buffers from fragment shaders.
     pub fn from_device(

@@ -16,8 +16,8 @@
 //! [`ToneMapPass`].
 //!
 //! An engine that has its own device wraps it with [`GpuContext::from_device`]; the renderer
-//! uses what that device was created with (wgpu's defaults are enough) and keeps to its
-//! limits.
+//! uses what that device was created with (wgpu's default features and limits are enough up
+//! to about 5792 × 5792 pixels) and returns [`RenderError::TooLarge`] beyond its limits.
 //!
 //! Adapter notes: lavapipe (Mesa 22.3) crashes in `vkCmdBeginDebugUtilsLabelEXT` when a debug
 //! group is pushed on an encoder that also writes timestamps, so the renderer labels its passes

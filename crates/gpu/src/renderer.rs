@@ -130,15 +130,17 @@ pub enum RenderError {
          was not created with; use Rgba16Float"
     )]
     Unblendable,
-    /// An image side beyond the device's `max_texture_dimension_2d`.
-    #[error("image size {width}×{height} exceeds this device's largest texture side, {max}")]
+    /// An image larger than one of the device's limits allows.
+    #[error("image size {width}×{height} is too large for this device: {what} exceeds its {limit}")]
     TooLarge {
         /// Width, pixels.
         width: u32,
         /// Height, pixels.
         height: u32,
-        /// The device's limit, pixels.
-        max: u32,
+        /// What does not fit, with its size.
+        what: String,
+        /// The limit, with its value.
+        limit: String,
     },
 }
 
@@ -975,6 +977,17 @@ impl Renderer {
         height: u32,
         options: &RenderOptions,
     ) -> Result<(Vec<[f32; 3]>, FrameStats), RenderError> {
+        // The readback copies the whole target into one buffer of 256-byte aligned rows.
+        let row = (u64::from(width) * self.hdr_format.bytes_per_texel()).next_multiple_of(256);
+        let max_buffer = context.device.limits().max_buffer_size;
+        if row * u64::from(height) > max_buffer {
+            return Err(RenderError::TooLarge {
+                width,
+                height,
+                what: format!("the readback ({} bytes)", row * u64::from(height)),
+                limit: format!("max_buffer_size ({max_buffer})"),
+            });
+        }
         let mut opts = *options;
         loop {
             let stats = self.render_frame(context, frame, width, height, &opts)?;
@@ -1010,9 +1023,30 @@ impl Renderer {
         if width == 0 || height == 0 {
             return Err(RenderError::BadSize { width, height });
         }
-        let max = context.device.limits().max_texture_dimension_2d;
+        let limits = context.device.limits();
+        let too_large = |what: String, limit: String| RenderError::TooLarge {
+            width,
+            height,
+            what,
+            limit,
+        };
+        let max = limits.max_texture_dimension_2d;
         if width > max || height > max {
-            return Err(RenderError::TooLarge { width, height, max });
+            return Err(too_large(
+                format!("the longer side ({} pixels)", width.max(height)),
+                format!("max_texture_dimension_2d ({max})"),
+            ));
+        }
+        // The crossing-list heads (one u32 per pixel) are bound whole.
+        let heads = u64::from(width) * u64::from(height) * 4;
+        if heads > limits.max_storage_buffer_binding_size {
+            return Err(too_large(
+                format!("the crossing-list heads ({heads} bytes)"),
+                format!(
+                    "max_storage_buffer_binding_size ({})",
+                    limits.max_storage_buffer_binding_size
+                ),
+            ));
         }
         let nodes = match options.method {
             GpuMethod::Gl16 => 16,

@@ -23,6 +23,14 @@ pub enum HdrFormat {
 }
 
 impl HdrFormat {
+    /// Bytes per texel.
+    pub fn bytes_per_texel(self) -> u64 {
+        match self {
+            HdrFormat::Rgba16Float => 8,
+            HdrFormat::Rgba32Float => 16,
+        }
+    }
+
     /// `Rgba32Float` when the context can blend it, otherwise `Rgba16Float`.
     pub fn best(context: &GpuContext) -> HdrFormat {
         if context.float32_blendable {

@@ -87,19 +87,41 @@ fn a_device_with_default_features_draws_the_image_the_renderers_own_device_draws
 }
 
 #[test]
-fn an_image_beyond_the_devices_largest_texture_is_an_error_not_a_panic() {
+fn images_beyond_the_devices_limits_are_errors_not_panics() {
     if gpu::test_context().is_none() {
         return;
     }
     let plain = plain_device();
-    let max = plain.device.limits().max_texture_dimension_2d;
+    let limits = plain.device.limits();
     let frame = scene::builtin::load("stacked-planes").unwrap().frame(0.0);
-    let err = Renderer::new(&plain)
-        .render(&plain, &frame, max + 1, 8, &RenderOptions::default())
-        .unwrap_err();
-    assert!(
-        matches!(err, RenderError::TooLarge { max: m, .. } if m == max),
-        "{err}"
-    );
-    assert!(err.to_string().contains(&max.to_string()), "{err}");
+    let mut renderer = Renderer::new(&plain);
+    let max = limits.max_texture_dimension_2d;
+    // A side over the texture limit; then a square within it whose crossing-list heads (4
+    // bytes per pixel) exceed wgpu's default 128 MiB binding (`render_frame`, which reads
+    // nothing back), and whose Rgba16Float readback, 8 bytes per pixel in 256-byte rows,
+    // exceeds the default 256 MiB buffer (`render`, which checks that before drawing).
+    let side = ((limits.max_storage_buffer_binding_size / 4) as f64).sqrt() as u32 + 1;
+    assert!(side <= max, "the default limits changed: {limits:?}");
+    let options = RenderOptions::default();
+    let cases = [
+        (
+            renderer.render(&plain, &frame, max + 1, 8, &options).err(),
+            "max_texture_dimension_2d",
+        ),
+        (
+            renderer
+                .render_frame(&plain, &frame, side, side, &options)
+                .err(),
+            "max_storage_buffer_binding_size",
+        ),
+        (
+            renderer.render(&plain, &frame, side, side, &options).err(),
+            "max_buffer_size",
+        ),
+    ];
+    for (err, limit) in cases {
+        let err = err.expect("refused");
+        assert!(matches!(err, RenderError::TooLarge { .. }), "{err}");
+        assert!(err.to_string().contains(limit), "{limit}: {err}");
+    }
 }

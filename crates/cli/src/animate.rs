@@ -59,8 +59,9 @@ impl FramePattern {
     pub fn parse(path: &Path, frames: usize) -> anyhow::Result<FramePattern> {
         let name = path
             .file_name()
-            .and_then(|n| n.to_str())
-            .with_context(|| format!("output '{}' has no file name", path.display()))?;
+            .with_context(|| format!("output '{}' has no file name", path.display()))?
+            .to_str()
+            .with_context(|| format!("output '{}': the file name is not UTF-8", path.display()))?;
         let Some(last) = name.rfind('#') else {
             bail!(
                 "output '{}' has no run of '#' for the frame number (e.g. frames/shaft-####.png)",
@@ -105,18 +106,26 @@ fn frame_count(
     duration: f64,
     scene: &str,
 ) -> anyhow::Result<usize> {
-    let n = match frames {
-        Some(n) => n,
-        None if duration > 0.0 => (duration * fps).round().max(1.0) as usize,
+    match frames {
+        Some(n) if n == 0 || n > MAX_FRAMES => {
+            bail!("--frames {n} must be between 1 and {MAX_FRAMES}")
+        }
+        Some(n) => Ok(n),
+        None if duration > 0.0 => {
+            let n = (duration * fps).round().max(1.0);
+            if n > MAX_FRAMES as f64 {
+                bail!(
+                    "scene '{scene}' lasts {duration} s, {n} frames at {fps} fps, more than \
+                     {MAX_FRAMES}; give --frames N or a lower --fps"
+                );
+            }
+            Ok(n as usize)
+        }
         None => bail!(
             "scene '{scene}' does not move (its duration is 0 s); give --frames N to render N \
              frames of it anyway"
         ),
-    };
-    if n == 0 || n > MAX_FRAMES {
-        bail!("--frames {n} must be between 1 and {MAX_FRAMES}");
     }
-    Ok(n)
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -126,6 +135,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.start.is_finite() {
         bail!("--start {} is not a finite number of seconds", args.start);
     }
+    args.settings.check()?;
     let scene =
         scene::load(&args.scene).with_context(|| format!("cannot load scene '{}'", args.scene))?;
     let frames = frame_count(args.frames, args.fps, scene.duration, &args.scene)?;
@@ -143,6 +153,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} frames, ETA {eta}",
     )?);
     bar.set_message(format!("{} {w}x{h}", scene.name));
+    renderer.bar = Some(bar.clone());
     let t0 = Instant::now();
     for i in 0..frames {
         let frame = scene.frame(time_of(i));
@@ -219,5 +230,7 @@ mod tests {
         let still = frame_count(None, 24.0, 0.0, "sphere-spot").unwrap_err();
         assert!(still.to_string().contains("does not move"), "{still}");
         assert!(frame_count(Some(0), 24.0, 6.0, "s").is_err());
+        let long = frame_count(None, 240.0, 1e6, "s").unwrap_err().to_string();
+        assert!(long.contains("lasts") && long.contains("--fps"), "{long}");
     }
 }

@@ -71,6 +71,20 @@ pub struct Settings {
     pub tile: usize,
 }
 
+impl Settings {
+    /// Parses the evaluator and the shadow mode, and checks `--spp` for the reference
+    /// renderer: the checks that need no scene, done before one is loaded.
+    pub fn check(&self) -> anyhow::Result<(scatter::Method, gpu::ShadowMode)> {
+        let method = scatter::Method::parse(&self.evaluator)
+            .with_context(|| format!("--evaluator '{}'", self.evaluator))?;
+        let shadow_mode = gpu::ShadowMode::parse(&self.shadow_mode)?;
+        if self.renderer == Some(Renderer::Reference) && (self.spp == 0 || self.spp > 1 << 20) {
+            bail!("--spp {} must be between 1 and 1048576", self.spp);
+        }
+        Ok((method, shadow_mode))
+    }
+}
+
 /// Arguments of `render`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -169,7 +183,11 @@ pub struct FrameRenderer {
     pub verbose: bool,
     /// Print each frame's preparation and render times.
     pub timings: bool,
+    /// Where notes go while a progress bar is shown (`animate`), so that they do not tear it.
+    pub bar: Option<indicatif::ProgressBar>,
     printed: std::collections::HashSet<String>,
+    /// Milliseconds spent opening the renderer (for the GPU: device and pipelines).
+    open_ms: f64,
 }
 
 enum Drawer {
@@ -186,12 +204,8 @@ impl FrameRenderer {
     /// Parses the evaluator and shadow mode, picks the renderer (with the fallbacks `render`
     /// documents, said on stderr) and opens the GPU if it is the one.
     pub fn open(settings: &Settings) -> anyhow::Result<FrameRenderer> {
-        let method = scatter::Method::parse(&settings.evaluator)
-            .with_context(|| format!("--evaluator '{}'", settings.evaluator))?;
-        let shadow_mode = gpu::ShadowMode::parse(&settings.shadow_mode)?;
-        if settings.spp == 0 || settings.spp > 1 << 20 {
-            bail!("--spp {} must be between 1 and 1048576", settings.spp);
-        }
+        let t_open = Instant::now();
+        let (method, shadow_mode) = settings.check()?;
         let gpu_method = gpu_method_of(method);
         let cpu = || {
             Drawer::Cpu(AnalyticOptions {
@@ -256,7 +270,9 @@ impl FrameRenderer {
             drawer,
             verbose: false,
             timings: false,
+            bar: None,
             printed: Default::default(),
+            open_ms: t_open.elapsed().as_secs_f64() * 1e3,
         })
     }
 
@@ -275,17 +291,27 @@ impl FrameRenderer {
         }
     }
 
-    /// Prints a note once, however many frames raise it.
-    fn note(&mut self, note: String) {
-        if self.printed.insert(note.clone()) {
-            eprintln!("note: {note}");
-        }
-    }
-
     /// Draws `frame` at `w` × `h` and returns its linear radiance.
     pub fn draw(&mut self, frame: &scene::Frame, w: usize, h: usize) -> anyhow::Result<Image> {
-        let mut notes = Vec::new();
-        let image = match &mut self.drawer {
+        let FrameRenderer {
+            drawer,
+            verbose,
+            timings,
+            bar,
+            printed,
+            open_ms,
+        } = self;
+        // Each note once, however many frames raise it.
+        let mut say = |key: &str, note: String| {
+            if printed.insert(key.to_string()) {
+                let line = format!("note: {note}");
+                match bar {
+                    Some(bar) => bar.println(line),
+                    None => eprintln!("{line}"),
+                }
+            }
+        };
+        let image = match drawer {
             Drawer::Gpu {
                 context,
                 renderer,
@@ -293,20 +319,26 @@ impl FrameRenderer {
             } => {
                 let t0 = Instant::now();
                 let (rgb, stats) = renderer.render(context, frame, w as u32, h as u32, options)?;
-                notes.extend(renderer.notes().iter().cloned());
+                for note in renderer.notes() {
+                    say(note, note.clone());
+                }
                 if stats.pixel_overflow > 0 {
-                    eprintln!(
-                        "note: {} pixels had more shadow-plane crossings than the resolve holds",
-                        stats.pixel_overflow
+                    say(
+                        "pixel overflow",
+                        format!(
+                            "{} pixels had more shadow-plane crossings than the resolve holds",
+                            stats.pixel_overflow
+                        ),
                     );
                 }
-                if self.timings {
+                if *timings {
                     eprintln!(
-                        "gpu ({}), {} mode: {:.1} ms with pipeline creation, {} shadow planes, \
-                         {}x{}",
+                        "gpu ({}), {} mode: {:.1} ms for the frame ({:.1} ms before it to open \
+                         the device and create the pipelines), {} shadow planes, {}x{}",
                         context.adapter_description(),
                         options.shadow_mode.name(),
                         t0.elapsed().as_secs_f64() * 1e3,
+                        open_ms,
                         stats.shadow_planes,
                         w,
                         h
@@ -324,11 +356,15 @@ impl FrameRenderer {
                 let t0 = Instant::now();
                 let world = World::new(frame);
                 let t1 = Instant::now();
+                for note in &world.notes {
+                    say(note, note.clone());
+                }
                 let (image, stats) = cpu::analytic::render(&world, w, h, options);
                 let t2 = Instant::now();
-                notes.extend(world.notes.iter().cloned());
-                notes.extend(stats.note());
-                if self.timings {
+                if let Some(note) = stats.note() {
+                    say(&note, note.clone());
+                }
+                if *timings {
                     eprintln!(
                         "prepare {:.1} ms (BVHs, casters), render {:.1} ms ({} shadow planes and \
                          caps, {} tile entries), {}x{}, {} threads",
@@ -345,8 +381,11 @@ impl FrameRenderer {
             }
             Drawer::Reference(options) => {
                 let world = World::new(frame);
-                notes.extend(world.notes.iter().cloned());
-                if self.verbose {
+                // Before the render, which may take long.
+                for note in &world.notes {
+                    say(note, note.clone());
+                }
+                if *verbose {
                     let out = crate::reference::render_with_progress(&world, w, h, options)?;
                     eprintln!(
                         "estimated relative RMSE (noise) {:.3e} at {} spp",
@@ -358,16 +397,14 @@ impl FrameRenderer {
                 }
             }
         };
-        for note in notes {
-            self.note(note);
-        }
         Ok(image)
     }
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    // Check the output name before any work.
+    // Check the output name and the options before any work.
     cpu::image::FileFormat::from_path(&args.output)?;
+    args.settings.check()?;
     let (_, frame) = load_frame(&args.scene, args.time)?;
     let (w, h) = image_size(args.settings.size, &frame);
     let mut renderer = FrameRenderer::open(&args.settings)?;

@@ -383,6 +383,12 @@ impl SilhouetteCache {
         &entry.silhouette
     }
 
+    /// The silhouette last computed for `caster_id` by [`SilhouetteCache::get`], without
+    /// checking it against a caster or light.
+    pub fn cached(&self, caster_id: u64) -> Option<&Silhouette> {
+        self.entries.get(&caster_id).map(|e| &e.silhouette)
+    }
+
     /// How many silhouettes were computed since the cache was made.
     pub fn recomputed(&self) -> u64 {
         self.recomputed

@@ -402,6 +402,7 @@ impl FrameGeometry {
         // Stage 1: casters (moved ones re-placed) and silhouettes.
         let t1 = Instant::now();
         cache.update_casters(frame);
+        // Per light, the casters (key, drawn) whose silhouettes are now in the cache.
         let mut silhouettes = Vec::new();
         for (li, light) in frame.lights.iter().enumerate() {
             let mut per = Vec::new();
@@ -409,11 +410,10 @@ impl FrameGeometry {
                 let Some(caster) = lookup_caster(&cache.casters, &cache.cones, li, key) else {
                     continue;
                 };
-                let sil = cache
+                cache
                     .silhouettes
-                    .get(((li as u64) << 32) | key, caster, light.position)
-                    .clone();
-                per.push((key, sil, drawn));
+                    .get(silhouette_id(li, key), caster, light.position);
+                per.push((key, drawn));
             }
             silhouettes.push(per);
         }
@@ -433,12 +433,16 @@ impl FrameGeometry {
             // Paper mode: (order key, first vertex, vertex count) of each surface in `g.flips`,
             // which is gathered into `g.paper` in that order at the end.
             let mut paper_items: Vec<(f64, u32, u32)> = Vec::new();
-            for (key, sil, drawn) in &silhouettes[li] {
-                let Some(caster) = cache.caster_by_key(li, *key) else {
+            for &(key, drawn) in &silhouettes[li] {
+                let Some(caster) = cache.caster_by_key(li, key) else {
                     continue;
                 };
+                let sil = cache
+                    .silhouettes
+                    .cached(silhouette_id(li, key))
+                    .expect("stage 1 computed it");
                 planes.clear();
-                shadow_planes(caster, sil, *key as u32, &mut planes);
+                shadow_planes(caster, sil, key as u32, &mut planes);
                 g.planes += planes.len();
                 for p in &planes {
                     let quad = p.quad();
@@ -557,6 +561,11 @@ impl FrameGeometry {
             },
         })
     }
+}
+
+/// The silhouette cache's id of caster `key` seen from light `li`.
+fn silhouette_id(li: usize, key: u64) -> u64 {
+    ((li as u64) << 32) | key
 }
 
 /// The paper's order key cos(S→O, S→M) for a point M (§5.1.4).

@@ -71,6 +71,9 @@ fn time_ns(m: Method, p: &Phase, grid: &[GridCase]) -> f64 {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(path) = &args.plot {
+        crate::render::require_format(path, cpu::image::FileFormat::Png, "--plot")?;
+    }
     let grid = visible_grid(args.seed);
     let mut rows = Vec::new();
     let mut reference_ns = Vec::new();

@@ -27,8 +27,18 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(out) = &args.out {
+        crate::render::require_format(out, cpu::image::FileFormat::Png, "--out")?;
+    }
     let a = Image::read(&args.a)?;
     let b = Image::read(&args.b)?;
+    let format = |p: &std::path::Path| cpu::image::FileFormat::from_path(p).ok();
+    if format(&args.a) != format(&args.b) {
+        eprintln!(
+            "warning: comparing a tone-mapped PNG with a linear EXR; the numbers mix display \
+             and radiance values (compare two EXRs, or two PNGs)"
+        );
+    }
     let m = cpu::diff::compare(&a, &b)?;
     if m.non_finite > 0 {
         eprintln!(

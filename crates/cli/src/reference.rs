@@ -65,6 +65,9 @@ pub fn render_with_progress(
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     cpu::image::FileFormat::from_path(&args.output)?;
+    if let Some(path) = &args.noise_out {
+        crate::render::require_format(path, cpu::image::FileFormat::Exr, "--noise-out")?;
+    }
     if let Some(t) = args.target_noise
         && !(t > 0.0 && t.is_finite())
     {

@@ -152,6 +152,24 @@ pub fn write_image(path: &Path, image: &Image, tm: &scene::ToneMapping) -> anyho
     Ok(())
 }
 
+/// Checks that `path`, given to `option`, names a file of `format` (by its extension), before
+/// any work is done.
+pub fn require_format(
+    path: &Path,
+    format: cpu::image::FileFormat,
+    option: &str,
+) -> anyhow::Result<()> {
+    let found = cpu::image::FileFormat::from_path(path)?;
+    if found != format {
+        let ext = match format {
+            cpu::image::FileFormat::Exr => ".exr",
+            cpu::image::FileFormat::Png => ".png",
+        };
+        bail!("{option} '{}' must be a {ext} file", path.display());
+    }
+    Ok(())
+}
+
 /// Opens the GPU, or says on stderr why not and that the analytic CPU renderer is used instead.
 pub fn open_gpu_or_fallback(options: &gpu::ContextOptions) -> Option<gpu::GpuContext> {
     match gpu::GpuContext::new(options) {

@@ -220,3 +220,62 @@ fn an_evaluator_the_gpu_lacks_renders_on_the_cpu_unless_the_gpu_is_asked_for() {
     let err = String::from_utf8_lossy(&refused.stderr);
     assert!(err.contains("gl16, gl8 or taylor4"), "{err}");
 }
+
+#[test]
+fn files_that_cannot_be_used_are_named_with_the_reason_once() {
+    let dir = temp("unusable");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("mesh.obj"), "v 0 0 0\n").unwrap();
+    std::fs::write(
+        dir.join("missing-mesh.toml"),
+        "[camera]\nposition = [0, 1, 5]\nlook_at = [0, 1, 0]\n\n[[objects]]\nname = \"a\"\nmesh = \"gone.obj\"\n",
+    )
+    .unwrap();
+    let p = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["render".into(), p("absent.toml")], "No such file"),
+        (vec!["render".into(), p("")], "directory"),
+        (
+            vec!["render".into(), p("mesh.obj")],
+            "is a mesh, not a scene",
+        ),
+        (vec!["render".into(), p("missing-mesh.toml")], "gone.obj"),
+    ];
+    for (args, needle) in cases {
+        let out = bin()
+            .args(&args)
+            .args(["--renderer", "cpu", "-o"])
+            .arg(dir.join("x.png"))
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(needle),
+            "{args:?}: stderr lacks '{needle}':\n{err}"
+        );
+        // Each cause once: "…(os error 2): …(os error 2)" was the old chain.
+        assert!(err.matches("os error").count() <= 1, "{args:?}: {err}");
+    }
+    // Outputs whose format the command cannot write are refused before any work.
+    for (args, needle) in [
+        (
+            vec![
+                "reference",
+                "sphere-spot",
+                "--noise-out",
+                "n.png",
+                "-o",
+                "r.exr",
+            ],
+            "--noise-out",
+        ),
+        (vec!["accuracy", "--plot", "p.exr"], "--plot"),
+    ] {
+        let out = bin().args(&args).current_dir(&dir).output().unwrap();
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    assert!(!dir.join("p.exr").exists() && !dir.join("r.exr").exists());
+}

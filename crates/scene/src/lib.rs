@@ -56,6 +56,16 @@ impl Scene {
         if matches!(ext.as_deref(), Some("gltf" | "glb")) {
             return Scene::from_gltf(path);
         }
+        if ext.as_deref() == Some("obj") {
+            return Err(SceneError::Io {
+                path: path.to_owned(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    "an OBJ file is a mesh, not a scene; name it in a scene file \
+                     ([[objects]] mesh = \"...\")",
+                ),
+            });
+        }
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
             path: path.to_owned(),
             source,
@@ -80,8 +90,9 @@ impl Scene {
 }
 
 /// Loads a scene by file path or built-in name: an existing file is read with
-/// [`Scene::from_file`]; otherwise a built-in name ([`builtin::names`]) is loaded; otherwise
-/// [`SceneError::UnknownScene`].
+/// [`Scene::from_file`]; otherwise a built-in name ([`builtin::names`]) is loaded; otherwise a
+/// name that is written as a path gets [`SceneError::Io`] with the reason it cannot be read,
+/// and any other name [`SceneError::UnknownScene`].
 pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
     let path = Path::new(name_or_path);
     if path.is_file() {
@@ -89,6 +100,11 @@ pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
     }
     if builtin::names().contains(&name_or_path) {
         return builtin::load(name_or_path);
+    }
+    // A name written as a path (an existing directory, a folder or an extension in it) is a
+    // file that cannot be read: say why, rather than that no built-in has that name.
+    if path.exists() || path.extension().is_some() || path.components().count() > 1 {
+        return Scene::from_file(path);
     }
     Err(SceneError::UnknownScene {
         name: name_or_path.to_owned(),

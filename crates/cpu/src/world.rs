@@ -107,7 +107,16 @@ impl World {
         let mut shadow_casters = Vec::new();
         for o in frame.objects.iter().filter(|o| o.casts_shadow) {
             match geometry::silhouette::Caster::new(&o.mesh, glam::Mat4::IDENTITY) {
-                Ok(c) => shadow_casters.push((c, o.visible)),
+                Ok(c) => {
+                    for l in frame.lights.iter().filter(|l| c.encloses(l.position)) {
+                        notes.push(geometry::silhouette::enclosed_light_note(
+                            &l.name,
+                            &o.name,
+                            "analytic renderer",
+                        ));
+                    }
+                    shadow_casters.push((c, o.visible))
+                }
                 Err(e) => notes.push(format!(
                     "object '{}': not usable for silhouettes ({e}); the analytic renderer \
                      draws no volumetric shadow for it",

@@ -177,3 +177,42 @@ translation = [0.0, -0.1, 0.0]
     assert!(!shape.contains(world.camera.position()));
     compare("light-in-medium", &world, &frame.tone_mapping);
 }
+
+#[test]
+fn a_light_inside_a_closed_caster_is_reported() {
+    // Shadow planes cannot bound the shadow of a closed mesh around the light (everything
+    // outside it): the analytic renderer says it draws none, rather than drawing light
+    // through the shell silently.
+    let (world, _) = world(
+        r#"
+[camera]
+position = [0.0, 1.5, 6.0]
+look_at = [0.0, 1.0, 0.0]
+[[lights]]
+name = "caged"
+position = [0.0, 1.5, 0.0]
+intensity = [50.0, 50.0, 50.0]
+[[objects]]
+name = "shell"
+uv_sphere = { radius = 0.5, segments = 16, rings = 8 }
+translation = [0.0, 1.5, 0.0]
+[[objects]]
+name = "floor"
+box = { size = [10.0, 0.2, 10.0] }
+translation = [0.0, -0.1, 0.0]
+"#,
+    );
+    assert!(
+        world
+            .notes
+            .iter()
+            .any(|n| n.contains("'caged' is inside object 'shell'")),
+        "{:?}",
+        world.notes
+    );
+    assert!(
+        !world.notes.iter().any(|n| n.contains("floor")),
+        "{:?}",
+        world.notes
+    );
+}

@@ -109,6 +109,16 @@ impl Silhouette {
     }
 }
 
+/// The note a renderer gives for a light inside a closed caster that faces away from it
+/// ([`Caster::encloses`]), which shadow planes cannot shadow.
+pub fn enclosed_light_note(light: &str, object: &str, renderer: &str) -> String {
+    format!(
+        "light '{light}' is inside object '{object}', whose faces all point away from it: the \
+         {renderer} draws no shadow of '{object}' for it (the reference renderer does: \
+         everything outside '{object}' is dark to that light)"
+    )
+}
+
 impl Caster {
     /// A caster from an object-space mesh and its placement. The mesh must be an edge-manifold,
     /// consistently oriented mesh without degenerate triangles (see [`Topology::validate`]);
@@ -199,6 +209,19 @@ impl Caster {
     /// A number that changes whenever the caster is built or moved (unique per process).
     pub fn version(&self) -> u64 {
         self.version
+    }
+
+    /// Whether this caster is closed and `light` is inside it with every triangle facing
+    /// away (an outward-oriented closed mesh around the light). Its shadow is then everything
+    /// outside the mesh, a region that shadow planes extruded from a silhouette cannot bound:
+    /// there is no light-facing triangle, so no silhouette, caps or planes.
+    pub fn encloses(&self, light: DVec3) -> bool {
+        self.closed
+            && !self.planes.is_empty()
+            && self
+                .planes
+                .iter()
+                .all(|&[x, y, z, d]| x * light.x + y * light.y + z * light.z <= d)
     }
 
     /// True when the mesh has no boundary edge.

@@ -532,3 +532,27 @@ fn open_cone_makes_a_spot_light() {
     }
     report("cone_open (spot light)", &tally);
 }
+
+/// A light inside a closed, outward-facing mesh sees no triangle's front: no silhouette, caps
+/// or planes, so shadow volumes cannot shadow it, and the renderers say so
+/// (`Caster::encloses`). Outside the mesh, or with an open mesh, the test is false.
+#[test]
+fn a_closed_caster_encloses_only_lights_inside_it() {
+    let sphere = primitives::uv_sphere(1.0, 16, 8).unwrap();
+    let caster = Caster::new(&sphere, Mat4::from_translation(Vec3::new(2.0, 0.0, 0.0))).unwrap();
+    let centre = DVec3::new(2.0, 0.0, 0.0);
+    assert!(caster.encloses(centre));
+    assert!(caster.encloses(centre + DVec3::new(0.3, -0.4, 0.2)));
+    assert!(caster.silhouette(centre).edges.is_empty());
+    assert!(!caster.encloses(DVec3::ZERO), "a light outside the sphere");
+    assert!(
+        !caster.encloses(centre + DVec3::new(0.0, 1.2, 0.0)),
+        "just outside the pole"
+    );
+    let open = primitives::cone_open(0.5, 2.0, 16).unwrap();
+    let open = Caster::new(&open, Mat4::IDENTITY).unwrap();
+    assert!(
+        !open.encloses(DVec3::new(0.0, 0.0, 0.5)),
+        "an open mesh encloses nothing"
+    );
+}

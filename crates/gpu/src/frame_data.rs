@@ -410,9 +410,21 @@ impl FrameGeometry {
                 let Some(caster) = lookup_caster(&cache.casters, &cache.cones, li, key) else {
                     continue;
                 };
-                cache
+                let sil = cache
                     .silhouettes
                     .get(silhouette_id(li, key), caster, light.position);
+                // No silhouette edge: check (rarely) for a light the caster encloses.
+                if sil.edges.is_empty() && caster.encloses(light.position) {
+                    let object = frame.objects.iter().find(|o| u64::from(o.id.0) == key);
+                    let note = geometry::silhouette::enclosed_light_note(
+                        &light.name,
+                        object.map_or("?", |o| &o.name),
+                        "GPU renderer",
+                    );
+                    if !cache.notes.contains(&note) {
+                        cache.notes.push(note);
+                    }
+                }
                 per.push((key, drawn));
             }
             silhouettes.push(per);

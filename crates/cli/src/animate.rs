@@ -168,8 +168,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let seconds = t0.elapsed().as_secs_f64();
     eprintln!(
-        "wrote {frames} frames {} … {} ({w}x{h}, t = {:.3} … {:.3} s at {} fps) with {} in \
+        "wrote {frames} frame{} {} … {} ({w}x{h}, t = {:.3} … {:.3} s at {} fps) with {} in \
          {:.1} s ({:.1} ms per frame)",
+        if frames == 1 { "" } else { "s" },
         pattern.path(0).display(),
         pattern.path(frames - 1).display(),
         time_of(0),

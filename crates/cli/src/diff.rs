@@ -20,8 +20,8 @@ pub struct Args {
     /// Write a false-colour difference image (.png).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Print {"rmse", "relative_rmse", "max_abs", "psnr"} as JSON (psnr is null when the
-    /// images are equal).
+    /// Print {"rmse", "relative_rmse", "max_abs", "psnr"} as JSON (a value that is not finite
+    /// is null: psnr of equal images, relative_rmse and psnr against an all-zero reference).
     #[arg(long)]
     pub json: bool,
 }

@@ -43,6 +43,9 @@ pub struct Args {
     pub noise_out: Option<PathBuf>,
 }
 
+/// The sample count `--target-noise` doubles up to.
+const MAX_TARGET_SPP: u32 = 1 << 19;
+
 /// Renders with a progress bar on stderr.
 pub fn render_with_progress(
     world: &World,
@@ -100,7 +103,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             start.elapsed().as_secs_f64()
         );
         match args.target_noise {
-            Some(t) if out.relative_noise > t && spp < 1 << 19 => spp = out.spp * 2,
+            Some(t) if out.relative_noise > t && spp < MAX_TARGET_SPP => spp = out.spp * 2,
+            Some(t) if out.relative_noise > t => {
+                eprintln!(
+                    "note: stopped at {} spp, the most --target-noise doubles to; the noise \
+                     {:.3e} is still above {t:.3e}",
+                    out.spp, out.relative_noise
+                );
+                break out;
+            }
             _ => break out,
         }
     };

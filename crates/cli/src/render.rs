@@ -78,6 +78,9 @@ impl Settings {
         let method = scatter::Method::parse(&self.evaluator)
             .with_context(|| format!("--evaluator '{}'", self.evaluator))?;
         let shadow_mode = gpu::ShadowMode::parse(&self.shadow_mode)?;
+        if self.tile == 0 {
+            bail!("--tile 0: the screen tile size must be at least 1 pixel");
+        }
         if self.renderer == Some(Renderer::Reference) && (self.spp == 0 || self.spp > 1 << 20) {
             bail!("--spp {} must be between 1 and 1048576", self.spp);
         }
@@ -236,7 +239,7 @@ impl FrameRenderer {
                     Bounded::Exact => BoundedModel::Exact,
                     Bounded::ConstantR => BoundedModel::ConstantR,
                 },
-                tile: settings.tile.max(1),
+                tile: settings.tile,
             })
         };
         let drawer = match settings.renderer {

@@ -160,6 +160,17 @@ fn bad_input_fails_with_a_message() {
             ],
             "target-noise",
         ),
+        (
+            vec![
+                "render".into(),
+                "sphere-spot".into(),
+                "-o".into(),
+                "x.png".into(),
+                "--tile".into(),
+                "0".into(),
+            ],
+            "--tile 0",
+        ),
     ];
     for (args, needle) in cases {
         let out = bin()

@@ -57,19 +57,24 @@ pub struct Settings {
     /// In-scattering evaluator: taylor4, gl8, gl16, gl8-f32, gl16-f32, exact, quadrature.
     #[arg(long, default_value = "gl16")]
     pub evaluator: String,
-    /// Lit sub-segment integration (cpu renderer).
-    #[arg(long, value_enum, default_value_t = Lit::Direct)]
-    pub lit: Lit,
-    /// Light paths in bounded media (cpu renderer).
-    #[arg(long, value_enum, default_value_t = Bounded::Exact)]
-    pub bounded: Bounded,
-    /// Samples per light per media piece of each ray (reference renderer).
-    #[arg(long, default_value_t = 256)]
-    pub spp: u32,
-    /// Screen tile size (pixels) for binning shadow planes (cpu renderer).
-    #[arg(long, default_value_t = 16)]
-    pub tile: usize,
+    /// Lit sub-segment integration (cpu renderer) [default: direct].
+    #[arg(long, value_enum)]
+    pub lit: Option<Lit>,
+    /// Light paths in bounded media (cpu renderer) [default: exact].
+    #[arg(long, value_enum)]
+    pub bounded: Option<Bounded>,
+    /// Samples per light per media piece of each ray (reference renderer) [default: 256].
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Screen tile size (pixels) for binning shadow planes (cpu renderer) [default: 16].
+    #[arg(long)]
+    pub tile: Option<usize>,
 }
+
+/// `--spp` when not given.
+const DEFAULT_SPP: u32 = 256;
+/// `--tile` when not given.
+const DEFAULT_TILE: usize = 16;
 
 impl Settings {
     /// Parses the evaluator and the shadow mode, and checks `--spp` for the reference
@@ -78,11 +83,13 @@ impl Settings {
         let method = scatter::Method::parse(&self.evaluator)
             .with_context(|| format!("--evaluator '{}'", self.evaluator))?;
         let shadow_mode = gpu::ShadowMode::parse(&self.shadow_mode)?;
-        if self.tile == 0 {
+        if self.tile == Some(0) {
             bail!("--tile 0: the screen tile size must be at least 1 pixel");
         }
-        if self.renderer == Some(Renderer::Reference) && (self.spp == 0 || self.spp > 1 << 20) {
-            bail!("--spp {} must be between 1 and 1048576", self.spp);
+        if let Some(spp) = self.spp
+            && (spp == 0 || spp > 1 << 20)
+        {
+            bail!("--spp {spp} must be between 1 and 1048576");
         }
         Ok((method, shadow_mode))
     }
@@ -231,21 +238,21 @@ impl FrameRenderer {
         let cpu = || {
             Drawer::Cpu(AnalyticOptions {
                 method,
-                lit: match settings.lit {
+                lit: match settings.lit.unwrap_or(Lit::Direct) {
                     Lit::Direct => LitIntegration::Direct,
                     Lit::Differences => LitIntegration::Differences,
                 },
-                bounded: match settings.bounded {
+                bounded: match settings.bounded.unwrap_or(Bounded::Exact) {
                     Bounded::Exact => BoundedModel::Exact,
                     Bounded::ConstantR => BoundedModel::ConstantR,
                 },
-                tile: settings.tile,
+                tile: settings.tile.unwrap_or(DEFAULT_TILE),
             })
         };
         let drawer = match settings.renderer {
             Some(Renderer::Cpu) => cpu(),
             Some(Renderer::Reference) => Drawer::Reference(ReferenceOptions {
-                spp: settings.spp,
+                spp: settings.spp.unwrap_or(DEFAULT_SPP),
                 seed: 0,
             }),
             Some(Renderer::Gpu) if gpu_method.is_none() => bail!(
@@ -287,6 +294,45 @@ impl FrameRenderer {
                 }
             }
         };
+        // Options given for a renderer that is not the one drawing.
+        let (cpu_only, reference_only) = (
+            [
+                ("--lit", settings.lit.is_some()),
+                ("--bounded", settings.bounded.is_some()),
+                ("--tile", settings.tile.is_some()),
+            ],
+            [("--spp", settings.spp.is_some())],
+        );
+        let (unused, by): (Vec<&str>, &str) = match &drawer {
+            Drawer::Gpu { .. } => (
+                cpu_only
+                    .iter()
+                    .chain(&reference_only)
+                    .filter(|(_, given)| *given)
+                    .map(|(name, _)| *name)
+                    .collect(),
+                "the gpu renderer",
+            ),
+            Drawer::Cpu(_) => (
+                reference_only
+                    .iter()
+                    .filter(|(_, given)| *given)
+                    .map(|(name, _)| *name)
+                    .collect(),
+                "the analytic CPU renderer",
+            ),
+            Drawer::Reference(_) => (
+                cpu_only
+                    .iter()
+                    .filter(|(_, given)| *given)
+                    .map(|(name, _)| *name)
+                    .collect(),
+                "the reference renderer",
+            ),
+        };
+        if !unused.is_empty() {
+            eprintln!("note: {by} does not use {}", unused.join(", "));
+        }
         Ok(FrameRenderer {
             drawer,
             verbose: false,

@@ -290,3 +290,32 @@ fn files_that_cannot_be_used_are_named_with_the_reason_once() {
     }
     assert!(!dir.join("p.exr").exists() && !dir.join("r.exr").exists());
 }
+
+#[test]
+fn options_for_another_renderer_are_named_as_unused() {
+    // --spp belongs to the reference renderer, --tile to the analytic one: each says when it
+    // was given an option it does not use, and still renders.
+    for (renderer, option, value) in [("cpu", "--spp", "64"), ("reference", "--tile", "8")] {
+        let out_png = temp(&format!("unused-{renderer}.png"));
+        let out = bin()
+            .args([
+                "render",
+                "stacked-planes",
+                "--size",
+                "16x12",
+                "--renderer",
+                renderer,
+            ])
+            .args([option, value, "-o"])
+            .arg(&out_png)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{renderer}: {err}");
+        assert!(
+            err.contains(&format!("does not use {option}")),
+            "{renderer}: {err}"
+        );
+        assert!(out_png.exists());
+    }
+}

@@ -977,17 +977,7 @@ impl Renderer {
         height: u32,
         options: &RenderOptions,
     ) -> Result<(Vec<[f32; 3]>, FrameStats), RenderError> {
-        // The readback copies the whole target into one buffer of 256-byte aligned rows.
-        let row = (u64::from(width) * self.hdr_format.bytes_per_texel()).next_multiple_of(256);
-        let max_buffer = context.device.limits().max_buffer_size;
-        if row * u64::from(height) > max_buffer {
-            return Err(RenderError::TooLarge {
-                width,
-                height,
-                what: format!("the readback ({} bytes)", row * u64::from(height)),
-                limit: format!("max_buffer_size ({max_buffer})"),
-            });
-        }
+        self.check_size(context, width, height, true)?;
         let mut opts = *options;
         loop {
             let stats = self.render_frame(context, frame, width, height, &opts)?;
@@ -1020,34 +1010,7 @@ impl Renderer {
         options: &RenderOptions,
     ) -> Result<FrameStats, RenderError> {
         let start = Instant::now();
-        if width == 0 || height == 0 {
-            return Err(RenderError::BadSize { width, height });
-        }
-        let limits = context.device.limits();
-        let too_large = |what: String, limit: String| RenderError::TooLarge {
-            width,
-            height,
-            what,
-            limit,
-        };
-        let max = limits.max_texture_dimension_2d;
-        if width > max || height > max {
-            return Err(too_large(
-                format!("the longer side ({} pixels)", width.max(height)),
-                format!("max_texture_dimension_2d ({max})"),
-            ));
-        }
-        // The crossing-list heads (one u32 per pixel) are bound whole.
-        let heads = u64::from(width) * u64::from(height) * 4;
-        if heads > limits.max_storage_buffer_binding_size {
-            return Err(too_large(
-                format!("the crossing-list heads ({heads} bytes)"),
-                format!(
-                    "max_storage_buffer_binding_size ({})",
-                    limits.max_storage_buffer_binding_size
-                ),
-            ));
-        }
+        self.check_size(context, width, height, false)?;
         let nodes = match options.method {
             GpuMethod::Gl16 => 16,
             GpuMethod::Gl8 => 8,
@@ -1073,6 +1036,57 @@ impl Renderer {
         stats.stages = stage_times(cpu_times, timestamps);
         stats.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         Ok(stats)
+    }
+
+    /// Refuses an image the device cannot hold: a zero side, a side beyond the largest
+    /// texture, crossing-list heads (one u32 per pixel, bound whole) beyond the largest
+    /// storage binding and, with `readback`, a target whose copy (256-byte aligned rows) is
+    /// beyond the largest buffer.
+    fn check_size(
+        &self,
+        context: &GpuContext,
+        width: u32,
+        height: u32,
+        readback: bool,
+    ) -> Result<(), RenderError> {
+        if width == 0 || height == 0 {
+            return Err(RenderError::BadSize { width, height });
+        }
+        let limits = context.device.limits();
+        let too_large = |what: String, limit: String| {
+            Err(RenderError::TooLarge {
+                width,
+                height,
+                what,
+                limit,
+            })
+        };
+        let row = (u64::from(width) * self.hdr_format.bytes_per_texel()).next_multiple_of(256);
+        let copy = row * u64::from(height);
+        if readback && copy > limits.max_buffer_size {
+            return too_large(
+                format!("the readback ({copy} bytes)"),
+                format!("max_buffer_size ({})", limits.max_buffer_size),
+            );
+        }
+        let max = limits.max_texture_dimension_2d;
+        if width > max || height > max {
+            return too_large(
+                format!("the longer side ({} pixels)", width.max(height)),
+                format!("max_texture_dimension_2d ({max})"),
+            );
+        }
+        let heads = u64::from(width) * u64::from(height) * 4;
+        if heads > limits.max_storage_buffer_binding_size {
+            return too_large(
+                format!("the crossing-list heads ({heads} bytes)"),
+                format!(
+                    "max_storage_buffer_binding_size ({})",
+                    limits.max_storage_buffer_binding_size
+                ),
+            );
+        }
+        Ok(())
     }
 
     fn read_counters(&self, context: &GpuContext) -> Result<[u32; 4], RenderError> {

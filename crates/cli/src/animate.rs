@@ -17,7 +17,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::render::{FrameRenderer, Settings, image_size, write_image};
+use crate::render::{FrameRenderer, Settings, image_size, load_scene, write_image};
 
 /// Arguments of `animate`.
 #[derive(clap::Args)]
@@ -136,8 +136,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--start {} is not a finite number of seconds", args.start);
     }
     args.settings.check()?;
-    let scene =
-        scene::load(&args.scene).with_context(|| format!("cannot load scene '{}'", args.scene))?;
+    let scene = load_scene(&args.scene)?;
     let frames = frame_count(args.frames, args.fps, scene.duration, &args.scene)?;
     let pattern = FramePattern::parse(&args.output, frames)?;
     let time_of = |i: usize| args.start + i as f64 / args.fps;

@@ -137,9 +137,14 @@ pub fn load_frame(scene_arg: &str, time: f64) -> anyhow::Result<(scene::Scene, s
     if !time.is_finite() {
         bail!("--time {time} is not a finite number of seconds");
     }
-    let s = scene::load(scene_arg).with_context(|| format!("cannot load scene '{scene_arg}'"))?;
+    let s = load_scene(scene_arg)?;
     let frame = s.frame(time);
     Ok((s, frame))
+}
+
+/// Loads a scene by built-in name or path, saying which on failure.
+pub fn load_scene(scene_arg: &str) -> anyhow::Result<scene::Scene> {
+    scene::load(scene_arg).with_context(|| format!("cannot load scene '{scene_arg}'"))
 }
 
 /// The image size: `--size` or the scene camera's resolution.
@@ -228,6 +233,16 @@ enum Drawer {
     Reference(ReferenceOptions),
 }
 
+impl Drawer {
+    fn name(&self) -> &'static str {
+        match self {
+            Drawer::Gpu { .. } => "the gpu renderer",
+            Drawer::Cpu(_) => "the analytic CPU renderer",
+            Drawer::Reference(_) => "the reference renderer",
+        }
+    }
+}
+
 impl FrameRenderer {
     /// Parses the evaluator and shadow mode, picks the renderer (with the fallbacks `render`
     /// documents, said on stderr) and opens the GPU if it is the one.
@@ -294,44 +309,22 @@ impl FrameRenderer {
                 }
             }
         };
-        // Options given for a renderer that is not the one drawing.
-        let (cpu_only, reference_only) = (
-            [
-                ("--lit", settings.lit.is_some()),
-                ("--bounded", settings.bounded.is_some()),
-                ("--tile", settings.tile.is_some()),
-            ],
-            [("--spp", settings.spp.is_some())],
+        // Options of one renderer, given when another draws.
+        let (on_cpu, on_reference) = (
+            matches!(drawer, Drawer::Cpu(_)),
+            matches!(drawer, Drawer::Reference(_)),
         );
-        let (unused, by): (Vec<&str>, &str) = match &drawer {
-            Drawer::Gpu { .. } => (
-                cpu_only
-                    .iter()
-                    .chain(&reference_only)
-                    .filter(|(_, given)| *given)
-                    .map(|(name, _)| *name)
-                    .collect(),
-                "the gpu renderer",
-            ),
-            Drawer::Cpu(_) => (
-                reference_only
-                    .iter()
-                    .filter(|(_, given)| *given)
-                    .map(|(name, _)| *name)
-                    .collect(),
-                "the analytic CPU renderer",
-            ),
-            Drawer::Reference(_) => (
-                cpu_only
-                    .iter()
-                    .filter(|(_, given)| *given)
-                    .map(|(name, _)| *name)
-                    .collect(),
-                "the reference renderer",
-            ),
-        };
+        let unused: Vec<&str> = [
+            ("--lit", settings.lit.is_some() && !on_cpu),
+            ("--bounded", settings.bounded.is_some() && !on_cpu),
+            ("--tile", settings.tile.is_some() && !on_cpu),
+            ("--spp", settings.spp.is_some() && !on_reference),
+        ]
+        .into_iter()
+        .filter_map(|(name, unused)| unused.then_some(name))
+        .collect();
         if !unused.is_empty() {
-            eprintln!("note: {by} does not use {}", unused.join(", "));
+            eprintln!("note: {} does not use {}", drawer.name(), unused.join(", "));
         }
         Ok(FrameRenderer {
             drawer,
@@ -349,12 +342,12 @@ impl FrameRenderer {
             Drawer::Gpu {
                 context, options, ..
             } => format!(
-                "the gpu renderer ({}, {} shadow planes)",
+                "{} ({}, {} shadow planes)",
+                self.drawer.name(),
                 context.adapter_description(),
                 options.shadow_mode.name()
             ),
-            Drawer::Cpu(_) => "the analytic CPU renderer".to_string(),
-            Drawer::Reference(_) => "the reference renderer".to_string(),
+            _ => self.drawer.name().to_string(),
         }
     }
 

@@ -1,5 +1,5 @@
 //! `crepuscular accuracy`: relative error of every in-scattering evaluator against adaptive
-//! quadrature, per phase function, over the seeded visible grid of MATH.md §8
+//! quadrature, per phase function, over the seeded visible grid of docs/math.md §8
 //! (`scatter::accuracy::visible_grid`: 10 kt × 11 h × 9 d × 11 L jittered within their cells,
 //! restricted to kt·|OS| ≤ 5), plus single-thread nanoseconds per Γ evaluation.
 //!
@@ -152,7 +152,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
          Tried on this grid (max error, f64): log-pole without the forward shift 1.7e-4 (HG 0.9) \
          / 2.9e-4 (murky); shifting the beyond side too 2.8e-2 (iso); 2 × 14 nodes 5.3e-5 \
          (7/8 of the cost); 2 × 12 nodes 2.0e-4; 4 × 8 nodes 3.4e-4; plain GL-32 2.8e-4 \
-         (MATH.md)."
+         (docs/math.md §8, §10)."
     );
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! `crepuscular bench SCENE [--size WxH] [--frames N] [--shadow-mode exact|paper]
+//! `crepuscular bench SCENE [--size WxH] [--frames N] [--shadow-mode exact|paper|compute]
 //! [--evaluator gl16|gl8|taylor4] [--json]` (or `--all`): frame rate and per-stage timings of the GPU renderer — the paper's Tables 1
 //! and 2.
 //!
@@ -85,6 +85,85 @@ pub struct BenchReport {
     pub shadow_planes: usize,
     /// Triangles drawn.
     pub triangles: usize,
+    /// Every timed GPU pass: mean milliseconds per frame, summed over the lights.
+    pub passes: Vec<PassReport>,
+    /// Pixel-light walks with more crossings than the per-pixel cap (exact: 64 in the
+    /// resolve; compute: 64 kept), over the measured frames.
+    pub pixel_overflow: u64,
+    /// Pixel-light walks whose shadow count went below 0, over the measured frames.
+    pub inconsistent_walks: u64,
+    /// Hardware-independent work of the first frame (rendered once more with the counters
+    /// on, after the timed frames).
+    pub work: WorkReport,
+}
+
+/// One GPU pass of the report.
+#[derive(Serialize, Debug, Clone)]
+pub struct PassReport {
+    /// The pass's label.
+    pub label: String,
+    /// The paper's stage (3–5).
+    pub stage: u32,
+    /// Mean milliseconds per frame.
+    pub ms: f64,
+}
+
+/// A per-pixel count: mean, 99th percentile, largest.
+#[derive(Serialize, Debug, Clone, Copy)]
+pub struct DistributionReport {
+    /// Mean over the pixels.
+    pub mean: f64,
+    /// 99th percentile (nearest rank).
+    pub p99: u32,
+    /// Largest.
+    pub max: u32,
+}
+
+impl From<gpu::Distribution> for DistributionReport {
+    fn from(d: gpu::Distribution) -> Self {
+        DistributionReport {
+            mean: d.mean,
+            p99: d.p99,
+            max: d.max,
+        }
+    }
+}
+
+/// The `work` object: counts, not times, so they predict the cost on any GPU. Keys of
+/// another mode are null.
+#[derive(Serialize, Debug, Clone)]
+pub struct WorkReport {
+    /// Flip surfaces (shadow planes and front caps of undrawn casters), all lights.
+    pub flip_surfaces: usize,
+    /// Γ evaluations per pixel.
+    pub gamma_per_pixel: Option<DistributionReport>,
+    /// Compute: (tile, surface) pairs of the binning.
+    pub tile_plane_pairs: Option<u64>,
+    /// Compute: surfaces tested per pixel.
+    pub planes_tested_per_pixel: Option<DistributionReport>,
+    /// Compute: crossings in front of the visible point per pixel.
+    pub crossings_per_pixel: Option<DistributionReport>,
+    /// Compute: pixel-light walks over the per-pixel cap.
+    pub overflowed_pixels: Option<u32>,
+    /// Exact and paper: shadow-plane fragments per pixel.
+    pub plane_fragments_per_pixel: Option<DistributionReport>,
+    /// Exact: resolve list lengths per pixel.
+    pub resolve_list: Option<DistributionReport>,
+}
+
+impl WorkReport {
+    fn of(w: Option<&gpu::WorkCounters>, flip_surfaces: usize) -> WorkReport {
+        WorkReport {
+            flip_surfaces: w.map_or(flip_surfaces, |w| w.flip_surfaces),
+            gamma_per_pixel: w.map(|w| w.gamma_per_pixel.into()),
+            tile_plane_pairs: w.and_then(|w| w.tile_pairs),
+            planes_tested_per_pixel: w.and_then(|w| w.tested_per_pixel.map(Into::into)),
+            crossings_per_pixel: w.and_then(|w| w.crossings_per_pixel.map(Into::into)),
+            overflowed_pixels: w.and_then(|w| w.overflowed_pixels),
+            plane_fragments_per_pixel: w.and_then(|w| w.fragments_per_pixel.map(Into::into)),
+            resolve_list: w.and_then(|w| w.resolve_list.map(Into::into)),
+        }
+    }
 }
 
 /// What to measure.
@@ -129,6 +208,8 @@ pub fn bench_scene(
     let mut have_gpu_stages = true;
     let mut planes = 0;
     let mut triangles = 0;
+    let mut passes: Vec<PassReport> = Vec::new();
+    let (mut pixel_overflow, mut inconsistent_walks) = (0u64, 0u64);
     for i in 0..frames + 2 {
         let t = start + f64::from(i) * dt;
         let frame = scene.frame(t);
@@ -141,6 +222,18 @@ pub fn bench_scene(
         }
         times.push(stats.frame_ms);
         planes = stats.shadow_planes;
+        pixel_overflow += u64::from(stats.pixel_overflow);
+        inconsistent_walks += u64::from(stats.inconsistent_walks);
+        for p in &stats.pass_times {
+            match passes.iter_mut().find(|q| q.label == p.label) {
+                Some(q) => q.ms += p.ms,
+                None => passes.push(PassReport {
+                    label: p.label.to_string(),
+                    stage: p.stage,
+                    ms: p.ms,
+                }),
+            }
+        }
         if stats.stages.len() < 5 {
             have_gpu_stages = false;
         }
@@ -157,6 +250,19 @@ pub fn bench_scene(
         );
     }
     let n = f64::from(frames.max(1));
+    for p in &mut passes {
+        p.ms /= n;
+    }
+    // The work counters of the first measured frame's time, on a frame of its own.
+    let counted = RenderOptions {
+        work: true,
+        ..options
+    };
+    let first = start + 2.0 * dt;
+    let stats = renderer
+        .render_frame(context, &scene.frame(first), width, height, &counted)
+        .with_context(|| format!("counting the work of {name} at t = {first:.3} s"))?;
+    let work = WorkReport::of(stats.work.as_ref(), stats.flip_surfaces);
     let mean = times.iter().sum::<f64>() / n;
     let mut sorted = times.clone();
     sorted.sort_by(f64::total_cmp);
@@ -196,6 +302,10 @@ pub fn bench_scene(
         evaluator: method.name().to_string(),
         shadow_planes: planes,
         triangles,
+        passes,
+        pixel_overflow,
+        inconsistent_walks,
+        work,
     })
 }
 
@@ -225,7 +335,41 @@ fn print_table(r: &BenchReport) {
             100.0 * s.share,
             s.clock
         );
+        for p in r.passes.iter().filter(|p| p.stage as usize == i + 1) {
+            println!("      {:<32} {:>9.3} ms", p.label, p.ms);
+        }
     }
+    let w = &r.work;
+    let dist = |d: &Option<DistributionReport>| {
+        d.map_or("-".to_string(), |d| {
+            format!("{:.2} mean / {} p99 / {} max", d.mean, d.p99, d.max)
+        })
+    };
+    println!(
+        "  work: {} flip surfaces, Γ per pixel {}",
+        w.flip_surfaces,
+        dist(&w.gamma_per_pixel)
+    );
+    if let Some(pairs) = w.tile_plane_pairs {
+        println!(
+            "        {pairs} tile-plane pairs, planes tested per pixel {}, crossings per pixel \
+             {}, {} overflowed",
+            dist(&w.planes_tested_per_pixel),
+            dist(&w.crossings_per_pixel),
+            w.overflowed_pixels.unwrap_or(0)
+        );
+    }
+    if w.plane_fragments_per_pixel.is_some() || w.resolve_list.is_some() {
+        println!(
+            "        plane fragments per pixel {}, resolve list {}",
+            dist(&w.plane_fragments_per_pixel),
+            dist(&w.resolve_list)
+        );
+    }
+    println!(
+        "  walks: {} overflowed, {} inconsistent (over the measured frames)",
+        r.pixel_overflow, r.inconsistent_walks
+    );
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {

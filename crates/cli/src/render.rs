@@ -47,8 +47,9 @@ pub struct Settings {
     /// Renderer (default: gpu when a GPU adapter exists, otherwise cpu).
     #[arg(long, value_enum)]
     pub renderer: Option<Renderer>,
-    /// Shadow-plane mode of the gpu renderer: exact (per-pixel lists) or paper (the paper's
-    /// sorted planes and stencil rule).
+    /// Shadow-plane mode of the gpu renderer: exact (per-pixel lists), paper (the paper's
+    /// sorted planes and stencil rule) or compute (tile-binned planes and a per-pixel walk in
+    /// compute shaders).
     #[arg(long, default_value = "exact")]
     pub shadow_mode: String,
     /// Image size WxH in pixels (default: the scene's resolution).

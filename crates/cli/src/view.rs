@@ -54,6 +54,8 @@ pub enum Mode {
     Exact,
     /// The paper's sorted planes and stencil rule.
     Paper,
+    /// Tile-binned flip surfaces and a per-pixel walk in compute shaders.
+    Compute,
 }
 
 /// Γ evaluator of the GPU renderer (`--evaluator`).
@@ -131,6 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         match args.shadow_mode {
             Mode::Exact => ShadowMode::Exact,
             Mode::Paper => ShadowMode::Paper,
+            Mode::Compute => ShadowMode::Compute,
         },
         match args.evaluator {
             Evaluator::Gl16 => GpuMethod::Gl16,

@@ -54,11 +54,11 @@ fn json_report_has_every_row_and_the_plot_is_written() {
             assert!(row["max"].as_f64() >= row["p99"].as_f64());
             assert!(row["p99"].as_f64() >= row["median"].as_f64());
             if m == "gl16-f32" {
-                // The GPU evaluator's budget (MATH.md §9).
+                // The GPU evaluator's budget (docs/math.md §9).
                 assert!(row["max"].as_f64().unwrap() <= 3e-3, "{row}");
             }
             if m == "taylor4" && p == "hg:0.9" {
-                // The paper's evaluator is wrong by ~100% for forward scattering (MATH.md §8).
+                // The paper's evaluator is wrong by ~100% for forward scattering (docs/math.md §8).
                 assert!(row["median"].as_f64().unwrap() > 0.5, "{row}");
             }
         }

@@ -14,20 +14,16 @@
 //!    shadow" and a camera inside a shadow volume need no special case. X is a point **of the
 //!    view ray** just in front of P, X = X(x_c) with x_c = L − 10⁻⁹ (1 + |O|∞ + L)
 //!    ([`ShadowWalk::x_count`]), and only crossings with x < x_c are walked, so the end count
-//!    and the crossings describe the same ray. (A point pushed off the ray along P's normal
-//!    is not: shadow planes that meet the surface near P pass between it and the ray. Beside
-//!    a silhouette edge whose back face turns away from the light by a small angle φ, the
-//!    shadow wedge is thinner than a normal offset ε over a band ε / tan φ wide, and there the
-//!    walk arrived at the camera one below the camera's own count: about 100 pixels of
-//!    `complex` and `many-planes` at 400 × 300.) For a ray that hits nothing, the count of its point at infinity
-//!    (light-facing caster triangles crossed by the ray from S parallel to ω);
+//!    and the crossings describe the same ray (why a point off the ray would not do:
+//!    docs/architecture.md §8). For a ray that hits nothing, the count of its point at
+//!    infinity (light-facing caster triangles crossed by the ray from S parallel to ω);
 //! 3. the count walked back toward the camera, flipping at each crossing; the lit sub-segments
 //!    are those with count 0. The walk must arrive at the camera's own exact count; walks that
 //!    do not (or that pass below 0, where the count is clamped) are counted in
 //!    [`AnalyticStats::inconsistent_walks`];
 //! 4. in-scattering Σ over lit sub-segments, per media piece ([`crate::media`]):
 //!    * [`LitIntegration::Direct`] (default): Γ integrated directly over each lit sub-segment,
-//!      which keeps the evaluator's relative accuracy per sub-segment (MATH.md §5);
+//!      which keeps the evaluator's relative accuracy per sub-segment (docs/math.md §5);
 //!    * [`LitIntegration::Differences`]: the paper's sum of differences Σ s_k Γ(x_entry → X_k).
 //!
 //! **Soft spots** (`soft_edge` > 0; the emission model of the crate documentation): the
@@ -147,9 +143,7 @@ pub struct AnalyticStats {
     /// camera's exact count ([`World::shadow_count`] at O) or passed below 0 on the way (where
     /// it is clamped to 0): the crossings and the exact end count disagree. Exact arithmetic
     /// gives none; in f64 it takes a ray within rounding of a shadow plane's edge line (through
-    /// a silhouette vertex or along a silhouette edge) or of a caster's edge. None in 69.4
-    /// million walks (every built-in scene at 1600 × 1200 and 1280 × 720, frame times 0, 1.3,
-    /// 2.7 and 5.1 s), i.e. below 0.05 per million; `tests/walk_consistency.rs` checks 400 × 300.
+    /// a silhouette vertex or along a silhouette edge) or of a caster's edge.
     pub inconsistent_walks: usize,
 }
 

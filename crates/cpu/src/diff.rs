@@ -5,9 +5,9 @@
 //! (N = 3 × width × height values):
 //!
 //! * `rmse` = sqrt(Σ (a − b)² / N);
-//! * `relative_rmse` = sqrt(Σ (a − b)² / Σ b²) — the project's accuracy figure (ARCHITECTURE.md
-//!   §6: ≤ 1% between renderers); it is 0 for identical images and infinite when B is black
-//!   and A is not;
+//! * `relative_rmse` = sqrt(Σ (a − b)² / Σ b²) — the project's accuracy figure
+//!   (docs/architecture.md §6: ≤ 1% between renderers); it is 0 for identical images and
+//!   infinite when B is black and A is not;
 //! * `max_abs` = max |a − b|;
 //! * `psnr` = 20 log10(peak / rmse) in dB, with `peak` the largest value of B (so it means
 //!   the usual thing for a PNG, whose peak is about 1, and stays scale-free for HDR images);

@@ -72,77 +72,15 @@ impl Flip {
     }
 }
 
-/// A flip surface prepared for rays from one origin O (the camera): the signed-volume edge
-/// predicates of `geometry::shadow::crossing` / `triangle_crossing` are linear in the ray
-/// direction d once O is fixed (u·(O−S)×d = d·(u × (O−S)), …), so each costs one dot product.
-/// Two surfaces sharing an edge line evaluate the same vector, negated, so the test stays
-/// watertight.
-#[derive(Clone, Copy, Debug)]
-pub struct CameraFlip {
-    /// Normal n (unnormalised; lit side for quads, front side for triangles).
-    n: DVec3,
-    /// n·(S − O) for quads, n·(P0 − O) for triangles: t = this / (n·d).
-    n_dot: f64,
-    /// Edge vectors e_k: edge k's predicate is e_k·d.
-    e: [DVec3; 3],
-    /// Whether this is a quad (3 predicates: S→A, S→B, A→B) or a triangle (3 edges).
-    quad: bool,
-}
+pub use geometry::shadow::CameraFlip;
 
-impl CameraFlip {
-    /// Prepares `flip` for rays from `o`.
-    pub fn new(flip: &Flip, o: DVec3) -> CameraFlip {
-        match *flip {
-            Flip::Quad(p) => {
-                let s = p.light;
-                let (u, v, oo) = (p.a - s, p.b - s, o - s);
-                let n = u.cross(v);
-                CameraFlip {
-                    n,
-                    n_dot: -n.dot(oo),
-                    e: [u.cross(oo), -v.cross(oo), (v - u).cross(oo)],
-                    quad: true,
-                }
-            }
-            Flip::Tri { p, light } => {
-                let [p0, p1, p2] = p.map(|q| q - light);
-                let oo = o - light;
-                let edge = |a: DVec3, b: DVec3| a.cross(b) + (b - a).cross(oo);
-                let n = (p1 - p0).cross(p2 - p0);
-                CameraFlip {
-                    n,
-                    n_dot: n.dot(p0 - oo),
-                    e: [edge(p0, p1), edge(p1, p2), edge(p2, p0)],
-                    quad: false,
-                }
-            }
+impl Flip {
+    /// The surface prepared for rays from `o` ([`CameraFlip`]).
+    pub fn prepared(&self, o: DVec3) -> CameraFlip {
+        match *self {
+            Flip::Quad(plane) => CameraFlip::from_plane(&plane, o),
+            Flip::Tri { p, light } => CameraFlip::from_triangle(light, p, o),
         }
-    }
-
-    /// [`Flip::crossing`] for a ray from the prepared origin with direction `d`.
-    #[inline]
-    pub fn crossing(&self, d: DVec3) -> Option<(f64, i32)> {
-        let nd = self.n.dot(d);
-        if nd == 0.0 || !nd.is_finite() {
-            return None;
-        }
-        // The predicates of `geometry::shadow::crossing` and `triangle_crossing`, with the
-        // crossing direction's sign σ (checked against them by the binning test).
-        let sigma = nd.signum();
-        let (a, b) = (sigma * self.e[0].dot(d), sigma * self.e[1].dot(d));
-        let against = nd < 0.0;
-        let inside = if self.quad {
-            a > 0.0 && b >= 0.0 && sigma * (nd + self.e[2].dot(d)) <= 0.0
-        } else {
-            a >= 0.0 && b >= 0.0 && sigma * self.e[2].dot(d) >= 0.0
-        };
-        if !inside {
-            return None;
-        }
-        let x = self.n_dot / nd;
-        // Quads: entering shadow when running against the lit-side normal. Triangles (front
-        // toward the light): running against the front normal enters shadow too.
-        (x > 0.0 && x.is_finite()).then_some((x, if against { 1 } else { -1 }))
     }
 }
 
@@ -334,7 +272,7 @@ impl Bins {
                 continue;
             };
             let (x0, x1, y0, y1) = footprint.rect;
-            let prepared = CameraFlip::new(flip, screen.origin);
+            let prepared = flip.prepared(screen.origin);
             if x1 < 0.0 || y1 < 0.0 || x0 > screen.width as f64 || y0 > screen.height as f64 {
                 continue;
             }

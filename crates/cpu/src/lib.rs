@@ -5,7 +5,7 @@
 //! # The radiance model
 //!
 //! Both renderers compute the same quantity, defined here once; the GPU renderer mirrors it.
-//! Notation as in the paper and MATH.md: camera O, unit view direction ω, view ray
+//! Notation as in the paper and docs/math.md §1: camera O, unit view direction ω, view ray
 //! X(x) = O + xω, visible surface point P = X(L) (L = ∞ when the ray hits nothing), light S
 //! with RGB intensity I (W/sr), extinction kt, albedo Ω, σs = Ω·kt, phase p(cos α) with
 //! cos α = ((X − S)/|X − S|)·(−ω) (α = 0 is forward scattering), r(X) = |X − S|.
@@ -23,9 +23,9 @@
 //!   in the formula are those of the piece's medium.
 //! * **Transmittance** T(A, B) = e^{−τ(A, B)}, with τ the exact optical depth of the segment
 //!   through this piecewise-constant extinction field, per RGB channel — for the view path and
-//!   for the light path alike. (The paper's bounded-medium model, MATH.md §6, counts only the
-//!   medium's own extinction on the light path; that is the special case with one medium and
-//!   nothing else on the light's way.)
+//!   for the light path alike. (The paper's bounded-medium model, docs/math.md §6, counts only
+//!   the medium's own extinction on the light path; that is the special case with one medium
+//!   and nothing else on the light's way.)
 //! * **Visibility** V_S(X) ∈ {0, 1}: 1 when the segment [X, S] hits no shadow caster of that
 //!   light. Casters are the objects with `casts_shadow` plus, for a spot light, its open-cone
 //!   caster mesh.

@@ -6,7 +6,7 @@
 //!
 //! For one light and one media piece [x_a, x_b] of the view ray (crate documentation), with
 //! d = (S − O)·ω and h the distance from S to the view line, the substitution x = d + h tan θ
-//! gives dx / r² = dθ / h (MATH.md §3), so
+//! gives dx / r² = dθ / h (docs/math.md §3), so
 //!
 //! ```text
 //! ∫ σs I f p V T_S T_O / r² dx = (σs I / h) ∫_{θ_a}^{θ_b} f p V T_S T_O dθ,

@@ -27,7 +27,7 @@ fn check(name: &str) {
             common::write_failure(name, &actual, &reference.image, &frame.tone_mapping)
         );
     }
-    // 1% is the project's accuracy figure (ARCHITECTURE.md §6).
+    // 1% is the project's accuracy figure (docs/architecture.md §6).
     common::assert_close(name, &actual, &reference, 1e-2, &frame.tone_mapping);
     // The reference's own noise estimate must be well below it for the comparison to mean
     // something.

@@ -5,7 +5,7 @@
 //! L = f_BlinnPhong · I e^{−kt r}/r² · e^{−kt |OP|} + σs I Γ(O→P) + A (1 − e^{−kt |OP|}),
 //!
 //! with Γ from `scatter`'s `exact` evaluator (the E1 closed form for the isotropic phase,
-//! MATH.md §7c). Both renderers must match it per pixel.
+//! docs/math.md §7c). Both renderers must match it per pixel.
 
 mod common;
 
@@ -105,7 +105,7 @@ fn both_renderers_match_the_closed_form_per_pixel() {
         (var / norm2).sqrt()
     );
     // gl16's relative error on Γ is ≤ 8.3e−4 for the isotropic phase over the visible domain
-    // (MATH.md §8), surfaces and fog are exact: 3e−3 per pixel is the bound.
+    // (docs/math.md §8), surfaces and fog are exact: 3e−3 per pixel is the bound.
     assert!(worst_a <= 3e-3, "analytic max relative error {worst_a}");
     // The reference is unbiased: its error against the truth must be of the size of its own
     // noise estimate (a factor 2 allows the estimate's own sampling error over 9k values) ...

@@ -30,7 +30,7 @@ fn sum_of_differences_matches_direct_integration() {
         "differences vs direct: relative RMSE {:.2e}",
         m.relative_rmse
     );
-    // MATH.md §5/§9: the sum of differences errs by at most 3e−3 · Γ(O→P) per ray; the images
+    // docs/math.md §5/§9: the sum of differences errs by at most 3e−3 · Γ(O→P) per ray; the images
     // must agree at least that well, and not exactly (they are different computations).
     assert!(m.relative_rmse <= 3e-3, "{m:?}");
     assert!(m.relative_rmse > 0.0);
@@ -53,15 +53,15 @@ fn taylor4_vs_gl16(world: &World) -> f64 {
 #[test]
 fn taylor4_has_the_papers_accuracy_pattern() {
     // Isotropic fog of small optical depth (sphere-spot): the paper's degree-4 polynomial is
-    // accurate (MATH.md §8: median 6e−3 over the visible grid, far better for u = kt·h ≪ 1),
+    // accurate (docs/math.md §8: median 6e−3 over the visible grid, far better for u = kt·h ≪ 1),
     // so the image is within the project's 1% of gl16's — and not identical to it.
     let frame = scene::builtin::load("sphere-spot").unwrap().frame(0.0);
     let iso = taylor4_vs_gl16(&World::new(&frame));
     println!("taylor4 vs gl16, isotropic (sphere-spot): relative RMSE {iso:.2e}");
     assert!(iso < 1e-2 && iso > 0.0, "{iso}");
     // Strongly forward-scattering fog (HG g = 0.8), looking toward the light: the forward lobe
-    // sits at θ = −π/2, at the edge of the series' convergence, and Taylor-4 is poor (MATH.md
-    // §8: median error 70–100% for HG ≥ 0.7). The image error must show it (> 5%).
+    // sits at θ = −π/2, at the edge of the series' convergence, and Taylor-4 is poor
+    // (docs/math.md §8: median error 70–100% for HG ≥ 0.7). The image error must show it (> 5%).
     let toml = r#"
 [camera]
 position = [0.0, 1.0, 6.0]
@@ -120,7 +120,7 @@ intensity = [50.0, 50.0, 50.0]
         "constant R vs exact paths: relative RMSE {:.2e}",
         m.relative_rmse
     );
-    // MATH.md §6: for kt = 0.05, a unit sphere and the light at 2.5, the volume-mean R errs by
+    // docs/math.md §6: for kt = 0.05, a unit sphere and the light at 2.5, the volume-mean R errs by
     // 2.1% (median) to 4.9% (max) per ray; it must be that close, and not exact.
     assert!(m.relative_rmse < 5e-2 && m.relative_rmse > 1e-4, "{m:?}");
 }

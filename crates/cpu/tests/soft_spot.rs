@@ -58,7 +58,7 @@ fn check_against_reference(name: &str, options: &AnalyticOptions) -> f64 {
         "{name}: reference noise {} too high for a 1% test",
         reference.relative_noise
     );
-    // 1%: the project's renderer-agreement figure (ARCHITECTURE.md §6).
+    // 1%: the project's renderer-agreement figure (docs/architecture.md §6).
     common::assert_close(name, &actual, reference, 1e-2, &frame.tone_mapping).relative_rmse
 }
 
@@ -194,7 +194,7 @@ translation = [0.0, -0.1, 0.0]
         );
     }
     assert!(reference.relative_noise <= NOISE, "reference too noisy");
-    // 1%: the project's renderer-agreement figure (ARCHITECTURE.md §6).
+    // 1%: the project's renderer-agreement figure (docs/architecture.md §6).
     common::assert_close(
         "soft-spot-bounded",
         &actual,
@@ -429,7 +429,7 @@ translation = [0.0, 4.0, -3.0]
         );
     }
     assert!(reference.relative_noise <= NOISE, "reference too noisy");
-    // 1%: the project's renderer-agreement figure (ARCHITECTURE.md §6).
+    // 1%: the project's renderer-agreement figure (docs/architecture.md §6).
     common::assert_close(
         "soft-spot-all-band",
         &actual,

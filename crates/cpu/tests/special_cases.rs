@@ -21,7 +21,7 @@ fn compare(name: &str, world: &World, tm: &scene::ToneMapping) {
             common::write_failure(name, &actual, &reference.image, tm)
         );
     }
-    // 1%: the project's renderer-agreement figure (ARCHITECTURE.md §6).
+    // 1%: the project's renderer-agreement figure (docs/architecture.md §6).
     common::assert_close(name, &actual, &reference, 1e-2, tm);
     assert!(
         reference.relative_noise <= NOISE,

@@ -1,10 +1,7 @@
 //! Ray queries against triangles through a bounding volume hierarchy.
 //!
 //! The hierarchy is `obvhs`'s compressed wide BVH (CWBVH, Ylitie et al. 2017), built with its
-//! PLOC builder (Meister & Bittner 2018). It was chosen over the `bvh` crate by a measurement
-//! on this project's 2-core machine: 110k triangles (30 bunnies), 300k random rays, closest
-//! hit — `obvhs` 1.1 µs per ray (build 100 ms), `bvh` 0.12 14.7 µs per ray (build 85 ms; its
-//! iterator yields every box the ray enters, with no early exit on the closest hit).
+//! PLOC builder (Meister & Bittner 2018); why this library: docs/architecture.md §8.
 //!
 //! Traversal runs in f32 (the library's node format), on a ray that starts a little behind the
 //! query origin (see `TraversalRay`: obvhs 0.3 skips boxes within 1e−4 of the traversal origin);

@@ -388,3 +388,96 @@ pub fn direction_in_cone(light: DVec3, tri: [DVec3; 3], direction: DVec3) -> boo
         false
     }
 }
+
+/// A flip surface (a shadow plane's quad, or a light-facing cap triangle) prepared for rays
+/// from one origin O (the camera): the signed-volume edge predicates of [`crossing`] and
+/// [`triangle_crossing`] are linear in the ray direction d once O is fixed
+/// (u·((O − S) × d) = d·(u × (O − S)), …), so each costs one dot product. Two surfaces sharing
+/// an edge line evaluate the same vector, negated, so the test stays watertight: a ray through
+/// the line S → A shared by two neighbouring planes is counted on exactly one of them. The
+/// analytic CPU renderer tests its pixels with it in f64, and the GPU's compute mode with its
+/// vectors rounded to f32 (rounding is symmetric, so shared edges stay exactly negated).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraFlip {
+    /// Normal n (unnormalised; lit side for quads, front side for triangles).
+    n: DVec3,
+    /// n·(S − O) for quads, n·(P0 − O) for triangles: x = this / (n·d).
+    n_dot: f64,
+    /// Edge vectors e_k: edge k's predicate is e_k·d.
+    e: [DVec3; 3],
+    /// A quad (predicates on the lines S→A, B→S, A→B) or a triangle (its three edges).
+    quad: bool,
+}
+
+impl CameraFlip {
+    /// The shadow plane `plane` prepared for rays from `o`.
+    pub fn from_plane(plane: &ShadowPlane, o: DVec3) -> CameraFlip {
+        let s = plane.light;
+        let (u, v, oo) = (plane.a - s, plane.b - s, o - s);
+        let n = u.cross(v);
+        CameraFlip {
+            n,
+            n_dot: -n.dot(oo),
+            e: [u.cross(oo), -v.cross(oo), (v - u).cross(oo)],
+            quad: true,
+        }
+    }
+
+    /// The light-facing triangle `tri` (counter-clockwise about its normal, which faces
+    /// `light`) prepared for rays from `o`.
+    pub fn from_triangle(light: DVec3, tri: [DVec3; 3], o: DVec3) -> CameraFlip {
+        let [p0, p1, p2] = tri.map(|q| q - light);
+        let oo = o - light;
+        let edge = |a: DVec3, b: DVec3| a.cross(b) + (b - a).cross(oo);
+        let n = (p1 - p0).cross(p2 - p0);
+        CameraFlip {
+            n,
+            n_dot: n.dot(p0 - oo),
+            e: [edge(p0, p1), edge(p1, p2), edge(p2, p0)],
+            quad: false,
+        }
+    }
+
+    /// The crossing (x, s) of the ray `O + x·d` with the surface, x > 0: s = +1 where the ray
+    /// enters shadow (walking away from O), −1 where it leaves; or `None`.
+    #[inline]
+    pub fn crossing(&self, d: DVec3) -> Option<(f64, i32)> {
+        let nd = self.n.dot(d);
+        if nd == 0.0 || !nd.is_finite() {
+            return None;
+        }
+        // The predicates of `crossing` and `triangle_crossing`, with the crossing direction's
+        // sign σ.
+        let sigma = nd.signum();
+        let (a, b) = (sigma * self.e[0].dot(d), sigma * self.e[1].dot(d));
+        let against = nd < 0.0;
+        let inside = if self.quad {
+            a > 0.0 && b >= 0.0 && sigma * (nd + self.e[2].dot(d)) <= 0.0
+        } else {
+            a >= 0.0 && b >= 0.0 && sigma * self.e[2].dot(d) >= 0.0
+        };
+        if !inside {
+            return None;
+        }
+        let x = self.n_dot / nd;
+        // Quads: entering shadow when running against the lit-side normal. Triangles (front
+        // toward the light): running against the front normal enters shadow too.
+        (x > 0.0 && x.is_finite()).then_some((x, if against { 1 } else { -1 }))
+    }
+
+    /// The normal n (unnormalised) and the offset n_dot of the crossing distance
+    /// x = n_dot / (n·d).
+    pub fn plane(&self) -> (DVec3, f64) {
+        (self.n, self.n_dot)
+    }
+
+    /// The three edge vectors whose dot products with d are the edge predicates.
+    pub fn edges(&self) -> [DVec3; 3] {
+        self.e
+    }
+
+    /// Whether this is a shadow plane's quad (else a cap triangle).
+    pub fn is_quad(&self) -> bool {
+        self.quad
+    }
+}

@@ -250,6 +250,34 @@ impl Caster {
         self.world.positions[v as usize].as_dvec3()
     }
 
+    /// The shadow count of the point `x` from this caster for a light at `light`: the number
+    /// of its light-facing triangles that the segment from `x` to the light crosses (strictly
+    /// between, up to 10⁻⁹ of the segment short of the light), i.e. the number of times `x`
+    /// lies in this caster's shadow volume. The GPU's compute mode starts every pixel's walk
+    /// from this count at the camera. O(triangles) when the segment meets the caster's
+    /// bounds, O(1) otherwise.
+    pub fn shadow_count(&self, x: DVec3, light: DVec3) -> u32 {
+        let d = light - x;
+        if !segment_meets_box(x, d, &self.bounds()) {
+            return 0;
+        }
+        let tmax = 1.0 - 1e-9;
+        let mut count = 0;
+        for (t, tri) in self.world.triangles.iter().enumerate() {
+            if !self.faces(t as u32, light) {
+                continue;
+            }
+            let p = tri.map(|i| self.world.positions[i as usize].as_dvec3());
+            if let Some((s, _)) = crate::shadow::triangle_crossing(light, p, x, d)
+                && s > 0.0
+                && s < tmax
+            {
+                count += 1;
+            }
+        }
+        count
+    }
+
     /// Whether triangle `t` faces the light at `light` (strictly).
     #[inline]
     pub fn faces(&self, t: u32, light: DVec3) -> bool {
@@ -421,4 +449,31 @@ impl SilhouetteCache {
     pub fn retain(&mut self, mut keep: impl FnMut(u64) -> bool) {
         self.entries.retain(|&id, _| keep(id));
     }
+}
+
+/// Whether the segment `o + s·d`, s ∈ [0, 1], meets the box (slab test, f64, with the box
+/// grown by 10⁻⁶ of its size for the rounding of its f32 corners).
+fn segment_meets_box(o: DVec3, d: DVec3, b: &crate::mesh::Aabb) -> bool {
+    if b.is_empty() {
+        return false;
+    }
+    let (min, max) = (b.min.as_dvec3(), b.max.as_dvec3());
+    let pad = 1e-6 * (max - min).max_element().max(1.0);
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        let (a, b0, b1) = (o[k], min[k] - pad, max[k] + pad);
+        if d[k] == 0.0 {
+            if a < b0 || a > b1 {
+                return false;
+            }
+            continue;
+        }
+        let (t0, t1) = ((b0 - a) / d[k], (b1 - a) / d[k]);
+        lo = lo.max(t0.min(t1));
+        hi = hi.min(t0.max(t1));
+        if lo > hi {
+            return false;
+        }
+    }
+    true
 }

@@ -2,7 +2,7 @@
 //! structs of `world.wgsl`, the drawn triangles, and per light the geometry of the paper's
 //! stages 1 and 2 — silhouettes, shadow planes, caps and their back-to-front order.
 //!
-//! Stage 1 (silhouettes) and stage 2 (shadow planes, caps, flip surfaces, ordering and meshing)
+//! Stage 1 (silhouettes) and stage 2 (shadow planes, caps, flip surfaces, ordering)
 //! run on the CPU with `geometry`, as in the paper; [`FrameGeometry::build`] times them on the
 //! CPU clock. Silhouettes are cached per (light, caster) and recomputed only when the caster
 //! or the light moved (`geometry::SilhouetteCache`), the paper's stage-1 rule.
@@ -31,6 +31,7 @@ use glam::DVec3;
 use scene::{Frame, ObjectId};
 
 use crate::gamma::{PhaseUniform, ShapeError, ShapeUniform};
+use crate::renderer::ShadowMode;
 
 /// Media slots the shaders hold: the global medium plus 8 bounded media (`MAX_MEDIA`).
 pub const MAX_BOUNDED_MEDIA: usize = 8;
@@ -94,6 +95,11 @@ pub struct LightGpu {
     /// 1 + k at component k (`scatter::ConvexShape::mean_light_path`), scene units; −1 where
     /// it is not known (a polyhedron) or not needed (evaluators other than Taylor-4).
     pub constant_r: [[f32; 4]; 2],
+    /// Compute mode: the camera's exact shadow count for this light (x: the number of its
+    /// casters' light-facing triangles crossed by the segment from O to S, where every
+    /// pixel's walk starts), the light's first flip surface and their number in the surface
+    /// array (y, z), 0 (w). Zero in the other modes.
+    pub shadow: [u32; 4],
 }
 
 /// Rust twin of `MaterialGpu` in `world.wgsl`.
@@ -127,6 +133,44 @@ pub struct ObjectVertex {
     pub normal: [f32; 3],
     /// Index into the material array.
     pub material: u32,
+}
+
+/// A flip surface as the compute mode reads it (`Surface` in `planes_compute.wgsl`): the
+/// crossing test of `geometry::shadow::CameraFlip` prepared for rays from the camera O in
+/// f64 and rounded to f32 (rounding is symmetric, so the edge vectors that neighbouring
+/// planes share stay exactly negated and the test stays watertight), and the surface as a
+/// homogeneous polygon relative to O for the binning.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SurfaceGpu {
+    /// Normal n, unnormalised (xyz), and n_dot (w): the crossing is at x = n_dot / (n·d).
+    pub n: [f32; 4],
+    /// Edge vectors e_k (xyz) of the predicates e_k·d; `e[0][3]` is 1 for a shadow plane's
+    /// quad, 0 for a cap triangle.
+    pub e: [[f32; 4]; 3],
+    /// Corners relative to O: X − w·O (xyz) with w (1 for points, 0 for the quad's two
+    /// directions to infinity), in polygon order.
+    pub polygon: [[f32; 4]; 4],
+    /// Light index, number of corners (3 or 4), 0, 0.
+    pub info: [u32; 4],
+}
+
+impl SurfaceGpu {
+    fn new(flip: &geometry::shadow::CameraFlip, polygon: &[(DVec3, f32)], light: u32) -> Self {
+        let (n, n_dot) = flip.plane();
+        let e = flip.edges();
+        let quad = if flip.is_quad() { 1.0 } else { 0.0 };
+        let mut corners = [[0.0f32; 4]; 4];
+        for (c, &(q, w)) in corners.iter_mut().zip(polygon) {
+            *c = v4(q, w);
+        }
+        SurfaceGpu {
+            n: v4(n, n_dot as f32),
+            e: [v4(e[0], quad), v4(e[1], 0.0), v4(e[2], 0.0)],
+            polygon: corners,
+            info: [light, polygon.len() as u32, 0, 0],
+        }
+    }
 }
 
 /// A flip-surface vertex (`FlipVertex` in `planes_exact.wgsl`).
@@ -173,8 +217,14 @@ pub struct LightGeometry {
     /// Flip surfaces sorted back to front in the paper's order (paper mode; empty in exact
     /// mode).
     pub paper: Vec<FlipVertex>,
+    /// Flip surfaces prepared for the compute mode's crossing test and binning (compute mode
+    /// only).
+    pub surfaces: Vec<SurfaceGpu>,
     /// Number of shadow planes.
     pub planes: usize,
+    /// Number of flip surfaces: the shadow planes and the front-cap triangles of undrawn
+    /// casters.
+    pub flip_surfaces: usize,
 }
 
 /// CPU times of the paper's stages 1 and 2 for one frame, seconds.
@@ -182,7 +232,8 @@ pub struct LightGeometry {
 pub struct CpuStageTimes {
     /// Stage 1: silhouettes (cached per light and caster).
     pub silhouettes: f64,
-    /// Stage 2: shadow planes, caps, flip surfaces, paper-mode ordering and meshing.
+    /// Stage 2: shadow planes, caps, flip surfaces, paper-mode ordering, compute-mode
+    /// surface records and camera counts.
     pub planes: f64,
 }
 
@@ -304,15 +355,18 @@ impl FrameGeometry {
     /// Gauss–Legendre (8 or 16) or, with `nodes` = [`TAYLOR4_CODE`], the paper's Taylor-4
     /// where its assumptions hold; runs stages 1 and 2 on the CPU. The flip surfaces are
     /// built for one shadow mode: in the paper's order when `paper_order`, else unordered
-    /// for the exact mode's crossing lists.
+    /// for the exact mode's crossing lists, or as [`SurfaceGpu`] records with each light's
+    /// camera shadow count for the compute mode (which needs no shadow volume).
     pub fn build(
         frame: &Frame,
         width: u32,
         height: u32,
         nodes: u32,
-        paper_order: bool,
+        mode: ShadowMode,
         cache: &mut GeometryCache,
     ) -> Result<FrameGeometry, FrameError> {
+        let paper_order = mode == ShadowMode::Paper;
+        let compute = mode == ShadowMode::Compute;
         if frame.media.len() > MAX_BOUNDED_MEDIA {
             return Err(FrameError::TooManyMedia {
                 count: frame.media.len(),
@@ -381,6 +435,7 @@ impl FrameGeometry {
                     spot_axis,
                     spot_edge,
                     constant_r,
+                    shadow: [0; 4],
                 }
             })
             .collect();
@@ -434,6 +489,8 @@ impl FrameGeometry {
         // Stage 2: shadow planes, caps, flips, paper order.
         let t2 = Instant::now();
         let mut per_light = Vec::with_capacity(frame.lights.len());
+        let mut lights = lights;
+        let mut first_surface = 0u32;
         let arr = |v: glam::Vec4| v.to_array();
         let mut planes = Vec::new();
         let mut front = Vec::new();
@@ -456,6 +513,34 @@ impl FrameGeometry {
                 planes.clear();
                 shadow_planes(caster, sil, key as u32, &mut planes);
                 g.planes += planes.len();
+                g.flip_surfaces += planes.len();
+                if compute {
+                    // The camera's count, and the surfaces as the compute passes read them.
+                    lights[li].shadow[0] += caster.shadow_count(o, s);
+                    for p in &planes {
+                        let flip = geometry::shadow::CameraFlip::from_plane(p, o);
+                        let polygon = [
+                            (p.a - o, 1.0),
+                            (p.b - o, 1.0),
+                            (p.b - s, 0.0),
+                            (p.a - s, 0.0),
+                        ];
+                        g.surfaces.push(SurfaceGpu::new(&flip, &polygon, li as u32));
+                    }
+                    if !drawn {
+                        front.clear();
+                        back.clear();
+                        shadow_caps(caster, sil, &mut front, &mut back);
+                        g.flip_surfaces += front.len();
+                        for tri in &front {
+                            let p = tri.map(|v| v.truncate().as_dvec3());
+                            let flip = geometry::shadow::CameraFlip::from_triangle(s, p, o);
+                            let polygon = p.map(|q| (q - o, 1.0));
+                            g.surfaces.push(SurfaceGpu::new(&flip, &polygon, li as u32));
+                        }
+                    }
+                    continue;
+                }
                 for p in &planes {
                     let quad = p.quad();
                     emit(&quad, &mut g.volume, arr);
@@ -482,6 +567,7 @@ impl FrameGeometry {
                 }
                 if !drawn {
                     // Front caps of an undrawn caster are crossed by view rays.
+                    g.flip_surfaces += front.len();
                     for tri in &front {
                         let p = tri.map(|v| v.truncate().as_dvec3());
                         let n = (p[1] - p[0]).cross(p[2] - p[0]);
@@ -513,6 +599,9 @@ impl FrameGeometry {
                 // The exact mode's unordered list is not drawn in paper mode.
                 g.flips.clear();
             }
+            lights[li].shadow[1] = first_surface;
+            lights[li].shadow[2] = g.surfaces.len() as u32;
+            first_surface += g.surfaces.len() as u32;
             per_light.push(g);
         }
         let stage2 = t2.elapsed().as_secs_f64();
@@ -606,7 +695,9 @@ impl LightGeometry {
         self.dark_caps.clear();
         self.flips.clear();
         self.paper.clear();
+        self.surfaces.clear();
         self.planes = 0;
+        self.flip_surfaces = 0;
     }
 }
 

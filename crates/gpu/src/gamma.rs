@@ -1,13 +1,13 @@
 //! Γ in WGSL: the in-scattering of a point light along a view-ray segment, evaluated per pixel
-//! (or per vertex) on the GPU, and a compute pass that evaluates it for a batch of segments.
+//! or per fragment on the GPU, and a compute pass that evaluates it for a batch of segments.
 //!
 //! `gamma.wgsl` holds the WGSL twins of crepuscular-scatter's f32 evaluators:
-//! * `gamma_gl16`: 16-node Gauss–Legendre in the cancellation-free φ-form (MATH.md §7a), the
+//! * `gamma_gl16`: 16-node Gauss–Legendre in the cancellation-free φ-form (docs/math.md §7a), the
 //!   default per-pixel evaluator (max relative error ≤ 2.2e−3 on the visible domain);
 //! * `gamma_gl8`: the same with 8 nodes (the budget evaluator);
-//! * `gamma_taylor4`: the paper's degree-4 Taylor formula about θ = 0 (its eq. 2, MATH.md §4);
+//! * `gamma_taylor4`: the paper's degree-4 Taylor formula about θ = 0 (its eq. 2, docs/math.md §4);
 //! * `gamma_bounded_gl16`: a convex bounded medium with the exact in-medium light path at every
-//!   node (MATH.md §6).
+//!   node (docs/math.md §6).
 //!
 //! The numbers (Gauss–Legendre nodes and weights, the Taylor coefficient polynomials P_i(u),
 //! H_MIN) exist once, in `scatter::constants`: [`library_wgsl`] prepends

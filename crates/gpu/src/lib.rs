@@ -31,7 +31,10 @@
 //!   from crepuscular-scatter, and a compute pass evaluating it for a batch of segments.
 //! * [`frame_data`]: the GPU twins of the frame (camera, media, lights, materials) and the CPU
 //!   stages 1–2 (silhouettes, shadow planes, caps, the paper's order).
-//! * [`renderer`]: the per-frame pipeline (stages 3–5), exact and paper shadow modes, timings.
+//! * [`renderer`]: the per-frame pipeline (stages 3–5), exact, paper and compute shadow modes,
+//!   timings.
+//! * [`planes_compute`]: the compute mode's binning and per-pixel walk.
+//! * [`work`]: hardware-independent work counters of a frame.
 //! * [`target`]: HDR float targets (`Rgba32Float` where blendable, else `Rgba16Float`), the
 //!   add/subtract blend states, linear readback.
 //! * [`tonemap`]: the display transform (exposure, ACES/Reinhard/clamp, sRGB) as a GPU pass.
@@ -42,13 +45,18 @@ pub mod buffers;
 pub mod context;
 pub mod frame_data;
 pub mod gamma;
+pub mod planes_compute;
 pub mod renderer;
 pub mod shaders;
 pub mod target;
 pub mod tonemap;
+pub mod work;
 pub use context::{ContextError, ContextOptions, GpuContext, test_context};
-pub use renderer::{FrameStats, RenderError, RenderOptions, Renderer, ShadowMode, StageTime};
+pub use renderer::{
+    FrameStats, PassRecord, PassTime, RenderError, RenderOptions, Renderer, ShadowMode, StageTime,
+};
 pub use target::{BLEND_ADD, BLEND_SUBTRACT, HdrFormat, HdrTarget, ReadbackError};
 pub use tonemap::ToneMapPass;
 /// The wgpu this crate is built on (for callers that pass wgpu types such as `Backends`).
 pub use wgpu;
+pub use work::{Distribution, WorkCounters};

@@ -110,8 +110,23 @@ fn fs_fog(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
     return vec4<f32>(ambient_fog(pieces), 1.0);
 }
 
-// Stage 3: Blinn–Phong of one light on lit surfaces (stencil = 0), attenuated on the light
-// path and on the view path: f I e(P) T(S, P) / r² · T(O, P), e the soft-spot emission factor.
+// Blinn–Phong of one light at a surface sample, attenuated on the light path and on the view
+// path: f I e(P) T(S, P) / r² · T(O, P), e the soft-spot emission factor (0 where the light is
+// behind the surface or at it).
+fn surface_light(light: LightGpu, s: ViewSample) -> vec3<f32> {
+    let to_light = light.position.xyz - s.position;
+    let r2 = dot(to_light, to_light);
+    if !(r2 > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let l = to_light / sqrt(r2);
+    let f = blinn_phong(materials[s.material], s.normal, l, -s.dir);
+    let tau = optical_depth(s.position, light.position.xyz) + optical_depth(camera_pos(), s.position);
+    let emission = spot_falloff(light, s.position);
+    return f * (emission * light.intensity.xyz) * exp(-tau) / r2;
+}
+
+// Stage 3: Blinn–Phong of one light on lit surfaces (stencil = 0).
 @fragment
 fn fs_surface_light(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
     let light = lights[light_params.index];
@@ -119,16 +134,7 @@ fn fs_surface_light(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f3
     if s.background {
         discard;
     }
-    let to_light = light.position.xyz - s.position;
-    let r2 = dot(to_light, to_light);
-    if !(r2 > 0.0) {
-        discard;
-    }
-    let l = to_light / sqrt(r2);
-    let f = blinn_phong(materials[s.material], s.normal, l, -s.dir);
-    let tau = optical_depth(s.position, light.position.xyz) + optical_depth(camera_pos(), s.position);
-    let emission = spot_falloff(light, s.position);
-    return vec4<f32>(f * (emission * light.intensity.xyz) * exp(-tau) / r2, 0.0);
+    return vec4<f32>(surface_light(light, s), 0.0);
 }
 
 // Stage 4: Γ(O → P) of one light on lit pixels (stencil = 0), background included (its far

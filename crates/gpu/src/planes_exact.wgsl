@@ -3,7 +3,7 @@
 // point is appended to a per-pixel linked list (storage buffer + atomic counter); the resolve
 // pass sorts each pixel's crossings and walks the shadow count from the visible point's state
 // (the stencil of the shadow volumes) back to the camera, adding +Γ(O→X) where a lit segment
-// ends and −Γ(O→X) where one starts (the sum of differences, MATH.md §5).
+// ends and −Γ(O→X) where one starts (the sum of differences, docs/math.md §5).
 // Compiled after the scatter prelude, gamma.wgsl, world.wgsl and passes.wgsl.
 
 // A head or link is 0 for "no node", else the node's index + 1 (so a cleared buffer is a set of

@@ -1,9 +1,10 @@
-//! The real-time renderer: the per-frame pipeline of ARCHITECTURE.md §5 for every light, in
+//! The real-time renderer: the per-frame pipeline of docs/architecture.md §5 for every light, in
 //! HDR float targets, with per-stage GPU timings.
 //!
-//! Stages (numbered as the paper's Table 1 and ARCHITECTURE.md §5):
+//! Stages (numbered as the paper's Table 1 and docs/architecture.md §5):
 //! 1. **silhouettes** (CPU, `geometry`, cached per light and caster; CPU clock);
-//! 2. **shadow planes** (CPU: planes, caps, flip surfaces, paper order and meshing; CPU clock);
+//! 2. **shadow planes** (CPU: planes, caps, flip surfaces, the compute mode's
+//!    surface records and camera counts, or the paper order; CPU clock);
 //! 3. **scene** (GPU): depth pre-pass into a G-buffer (the visible point P and its distance along
 //!    the pixel's primary ray, the viewer-facing geometric normal, the material), ambient fog,
 //!    and per light the z-fail stencil shadow volumes (side quads and front caps with the depth
@@ -12,7 +13,7 @@
 //!    the light and view paths by the exact optical depth;
 //! 4. **Γ on lit surfaces** (GPU): where the stencil is 0, Γ(O→P) summed over the view ray's
 //!    media pieces (P at 10⁶(1 + |OS|) for background pixels);
-//! 5. **shadow planes** (GPU), in one of two [`ShadowMode`]s:
+//! 5. **shadow planes** (GPU), in one of three [`ShadowMode`]s:
 //!    * `exact`: every flip-surface crossing in front of P is appended to a per-pixel linked
 //!      list (node pool + atomic counter); a resolve pass sorts each pixel's crossings and walks
 //!      the count from P's stencil state toward the camera, adding +Γ(O→X) where a lit segment
@@ -20,10 +21,14 @@
 //!    * `paper`: the surfaces drawn back to front in the paper's order with its stencil rule
 //!      (§5.1.5), additive on front faces, subtractive on back faces (float target: nothing
 //!      clamps). Γ is evaluated **per fragment**, at the pixel ray's exact crossing with the
-//!      plane, not per vertex of meshed planes: interpolating Γ(O→X) across the long cap and
-//!      plane triangles near a spot light was wrong by up to 7× there, and per-fragment
-//!      evaluation leaves the paper's order and stencil rule as the only approximations, which
-//!      is what the mode is kept to measure.
+//!      plane, so the paper's order and stencil rule are the mode's only approximations, which
+//!      is what the mode is kept to measure (why not per vertex: docs/architecture.md §8);
+//!    * `compute`: after the depth pre-pass everything is compute ([`crate::planes_compute`]):
+//!      the flip surfaces are binned into screen tiles, and one pass per pixel intersects its
+//!      tile's surfaces, sorts the crossings and walks the count from the camera's exact count
+//!      to P; the count at P decides the surface shadow (no stencil volumes), Γ is evaluated at
+//!      lit↔shadowed transitions only, and the pass adds the fog and the surface light too
+//!      (stages 3–4 of the other modes are folded into it and timed as stage 5).
 //!
 //! The radiance is crates/cpu's model (its crate documentation), so the GPU and the analytic
 //! CPU renderer agree per pixel; Γ is the WGSL φ-form Gauss–Legendre of `gamma.wgsl` with the
@@ -42,6 +47,7 @@ use crate::frame_data::{
     CpuStageTimes, FlipVertex, FrameError, FrameGeometry, GeometryCache, LightUniform, ObjectVertex,
 };
 use crate::gamma::GpuMethod;
+use crate::planes_compute::ComputePass;
 use crate::target::{BLEND_ADD, HdrFormat, HdrTarget, ReadbackError, read_buffer};
 use crate::{GpuContext, gamma};
 
@@ -51,8 +57,11 @@ pub enum ShadowMode {
     /// Per-pixel crossing lists, sorted and walked: exact (default).
     #[default]
     Exact,
-    /// The paper's back-to-front order and stencil rule, Γ per vertex.
+    /// The paper's back-to-front order and stencil rule, Γ per fragment.
     Paper,
+    /// Tile-binned flip surfaces and a per-pixel walk in compute shaders: no rasterized
+    /// shadow plane, no stencil, no per-pixel list ([`crate::planes_compute`]).
+    Compute,
 }
 
 impl ShadowMode {
@@ -61,14 +70,25 @@ impl ShadowMode {
         match self {
             ShadowMode::Exact => "exact",
             ShadowMode::Paper => "paper",
+            ShadowMode::Compute => "compute",
         }
     }
 
-    /// Parses `exact` or `paper`.
+    /// Every mode, in the viewer's M-key order.
+    pub const ALL: [ShadowMode; 3] = [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute];
+
+    /// The next mode in [`ShadowMode::ALL`] (the viewer's M key).
+    pub fn next(self) -> ShadowMode {
+        let i = ShadowMode::ALL.iter().position(|&m| m == self).unwrap_or(0);
+        ShadowMode::ALL[(i + 1) % ShadowMode::ALL.len()]
+    }
+
+    /// Parses `exact`, `paper` or `compute`.
     pub fn parse(name: &str) -> Result<ShadowMode, RenderError> {
         match name.trim().to_ascii_lowercase().as_str() {
             "exact" => Ok(ShadowMode::Exact),
             "paper" => Ok(ShadowMode::Paper),
+            "compute" => Ok(ShadowMode::Compute),
             _ => Err(RenderError::UnknownShadowMode {
                 name: name.trim().to_string(),
             }),
@@ -89,6 +109,9 @@ pub struct RenderOptions {
     /// Crossing-list pool size in nodes per pixel (exact mode), default 8; the pool grows by
     /// itself when a frame overflows it.
     pub nodes_per_pixel: u32,
+    /// Collect [`FrameStats::work`] (hardware-independent work counters per pixel; costs a
+    /// readback of a few bytes per pixel). Default off.
+    pub work: bool,
 }
 
 impl Default for RenderOptions {
@@ -97,6 +120,7 @@ impl Default for RenderOptions {
             shadow_mode: ShadowMode::Exact,
             method: GpuMethod::Gl16,
             nodes_per_pixel: 8,
+            work: false,
         }
     }
 }
@@ -110,8 +134,8 @@ pub enum RenderError {
     /// Reading results back failed.
     #[error(transparent)]
     Readback(#[from] ReadbackError),
-    /// `--shadow-mode` is neither `exact` nor `paper`.
-    #[error("unknown shadow mode '{name}' (expected exact or paper)")]
+    /// `--shadow-mode` is none of `exact`, `paper`, `compute`.
+    #[error("unknown shadow mode '{name}' (expected exact, paper or compute)")]
     UnknownShadowMode {
         /// The rejected name.
         name: String,
@@ -165,6 +189,8 @@ pub struct FrameStats {
     pub stages: Vec<StageTime>,
     /// Shadow planes over all lights.
     pub shadow_planes: usize,
+    /// Flip surfaces (shadow planes and front caps of undrawn casters) over all lights.
+    pub flip_surfaces: usize,
     /// Crossing-list nodes written (exact mode).
     pub list_nodes: u32,
     /// Crossings dropped because the node pool was full (the frame was re-rendered with a
@@ -176,6 +202,54 @@ pub struct FrameStats {
     pub inconsistent_walks: u32,
     /// Wall-clock time of the whole frame, CPU stages to GPU completion, milliseconds.
     pub frame_ms: f64,
+    /// Compute mode: (tile, flip surface) pairs the binning listed.
+    pub tile_pairs: u32,
+    /// Every timed GPU pass (empty without timestamp queries).
+    pub pass_times: Vec<PassTime>,
+    /// What each GPU pass of the frame used, in order.
+    pub passes: Vec<PassRecord>,
+    /// The frame's work counters, with [`RenderOptions::work`].
+    pub work: Option<crate::WorkCounters>,
+}
+
+/// One timed GPU pass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PassTime {
+    /// The paper's stage (3–5) it belongs to.
+    pub stage: u32,
+    /// The pass's label.
+    pub label: &'static str,
+    /// Milliseconds (GPU timestamps).
+    pub ms: f64,
+}
+
+/// What one GPU pass of a frame used: enough to check what a mode does not use (compute
+/// mode: no stencil, no crossing lists).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PassRecord {
+    /// The pass's label.
+    pub label: &'static str,
+    /// A compute pass (else a render pass).
+    pub compute: bool,
+    /// A depth attachment.
+    pub depth: bool,
+    /// A stencil aspect that the pass clears, writes or tests.
+    pub stencil: bool,
+    /// The labels of the buffers and storage textures it binds beyond the world and G-buffer
+    /// groups.
+    pub resources: Vec<&'static str>,
+}
+
+impl PassRecord {
+    fn render(label: &'static str, depth: bool, stencil: bool) -> PassRecord {
+        PassRecord {
+            label,
+            compute: false,
+            depth,
+            stencil,
+            resources: Vec::new(),
+        }
+    }
 }
 
 const STAGE_NAMES: [&str; 5] = [
@@ -344,6 +418,8 @@ pub struct Renderer {
     timestamp_period: f32,
     nodes_per_pixel: u32,
     buffers: FrameBuffers,
+    /// The compute mode's passes, built on its first frame.
+    compute: Option<ComputePass>,
 }
 
 /// The frame data buffers, kept across frames ([`crate::buffers`]).
@@ -428,7 +504,7 @@ impl FrameBuffers {
 fn uniform_entry(binding: u32, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Uniform,
             has_dynamic_offset: dynamic,
@@ -442,7 +518,7 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: if read_only {
-            wgpu::ShaderStages::VERTEX_FRAGMENT
+            wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE
         } else {
             wgpu::ShaderStages::FRAGMENT
         },
@@ -458,7 +534,7 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
+        visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Texture {
             sample_type,
             view_dimension: wgpu::TextureViewDimension::D2,
@@ -809,6 +885,7 @@ impl Renderer {
             timestamp_period: context.queue.get_timestamp_period(),
             nodes_per_pixel: 0,
             buffers: FrameBuffers::new(),
+            compute: None,
         }
     }
 
@@ -968,7 +1045,8 @@ impl Renderer {
 
     /// Renders `frame` at `width` × `height` and reads the linear RGB radiance back (row 0 at
     /// the top). In exact mode a frame whose crossing lists overflowed is rendered again with
-    /// a larger pool, up to the adapter's buffer limit.
+    /// a larger pool, and in compute mode one whose tile lists overflowed with larger lists,
+    /// up to the adapter's buffer limit.
     pub fn render(
         &mut self,
         context: &GpuContext,
@@ -981,12 +1059,19 @@ impl Renderer {
         let mut opts = *options;
         loop {
             let stats = self.render_frame(context, frame, width, height, &opts)?;
-            let grow = stats.list_overflow > 0
+            if opts.shadow_mode == ShadowMode::Compute {
+                // The tile lists were grown to the frame's need when they overflowed.
+                if stats.list_overflow > 0
+                    && self.compute.as_ref().is_some_and(|c| c.can_grow(context))
+                {
+                    continue;
+                }
+            } else if stats.list_overflow > 0
                 && self.targets.as_ref().is_some_and(|t| {
                     u64::from(t.capacity) * 8
                         < context.device.limits().max_storage_buffer_binding_size / 2
-                });
-            if grow {
+                })
+            {
                 opts.nodes_per_pixel = opts.nodes_per_pixel.max(self.nodes_per_pixel) * 2;
                 continue;
             }
@@ -1017,22 +1102,63 @@ impl Renderer {
             GpuMethod::Taylor4 => crate::frame_data::TAYLOR4_CODE,
         };
         self.ensure_targets(context, width, height, options.nodes_per_pixel);
-        let paper_order = options.shadow_mode == ShadowMode::Paper;
-        let geometry =
-            FrameGeometry::build(frame, width, height, nodes, paper_order, &mut self.cache)?;
+        let mode = options.shadow_mode;
+        if mode == ShadowMode::Compute && self.compute.is_none() {
+            self.compute = Some(ComputePass::new(
+                context,
+                &self.world_layout,
+                &self.gbuffer_layout,
+                self.hdr_format,
+            ));
+        }
+        let geometry = FrameGeometry::build(frame, width, height, nodes, mode, &mut self.cache)?;
+        let flip_surfaces: usize = geometry.per_light.iter().map(|l| l.flip_surfaces).sum();
         let mut stats = FrameStats {
             shadow_planes: geometry.per_light.iter().map(|l| l.planes).sum(),
+            flip_surfaces,
             ..Default::default()
         };
-        let timestamps = self.encode_and_submit(context, &geometry, options.shadow_mode);
+        let submitted = self.encode_and_submit(context, &geometry, mode, options.work);
         let cpu_times = geometry.cpu;
         self.cache.recycle(geometry);
-        let timestamps = timestamps?;
-        let counters = self.read_counters(context)?;
-        stats.list_nodes = counters[0];
-        stats.list_overflow = counters[1];
-        stats.pixel_overflow = counters[2];
-        stats.inconsistent_walks = counters[3];
+        let (timestamps, passes) = submitted?;
+        stats.passes = passes;
+        if mode == ShadowMode::Compute {
+            let compute = self.compute.as_mut().expect("built above");
+            let c = compute.read_counters(context, width, height)?;
+            stats.tile_pairs = c.pairs;
+            stats.list_overflow = c.dropped;
+            stats.pixel_overflow = c.overflowed;
+            stats.inconsistent_walks = c.negative;
+            if let Some(pp) = &c.per_pixel {
+                let of = |k: usize| crate::Distribution::of(pp.iter().map(|p| p[k]));
+                stats.work = Some(crate::WorkCounters {
+                    mode,
+                    flip_surfaces,
+                    gamma_per_pixel: of(2),
+                    tile_pairs: Some(u64::from(c.pairs)),
+                    tested_per_pixel: Some(of(0)),
+                    crossings_per_pixel: Some(of(1)),
+                    overflowed_pixels: Some(c.overflowed),
+                    fragments_per_pixel: None,
+                    resolve_list: None,
+                });
+            }
+        } else {
+            let counters = self.read_counters(context)?;
+            stats.list_nodes = counters[0];
+            stats.list_overflow = counters[1];
+            stats.pixel_overflow = counters[2];
+            stats.inconsistent_walks = counters[3];
+        }
+        stats.pass_times = timestamps
+            .iter()
+            .map(|&(stage, label, ms)| PassTime { stage, label, ms })
+            .collect();
+        let timestamps = timestamps
+            .into_iter()
+            .map(|(stage, _, ms)| (stage, ms))
+            .collect();
         stats.stages = stage_times(cpu_times, timestamps);
         stats.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         Ok(stats)
@@ -1109,13 +1235,16 @@ impl Renderer {
         Ok([v[0], v[1], v[2], v[3]])
     }
 
-    /// Records and submits the GPU work of a frame; returns (stage, ms) per timed pass.
+    /// Records and submits the GPU work of a frame; returns (stage, label, ms) per timed pass
+    /// and what each pass used.
+    #[allow(clippy::type_complexity)]
     fn encode_and_submit(
         &mut self,
         context: &GpuContext,
         g: &FrameGeometry,
         mode: ShadowMode,
-    ) -> Result<Vec<(u32, f64)>, RenderError> {
+        collect_work: bool,
+    ) -> Result<(Vec<(u32, &'static str, f64)>, Vec<PassRecord>), RenderError> {
         let device = &context.device;
         let t = self.targets.as_ref().expect("targets exist");
         let mut frame_uniform = g.frame;
@@ -1170,6 +1299,8 @@ impl Renderer {
         });
         encoder.clear_buffer(&t.counters, 0, None);
         let mut timer = PassTimer::new(self.queries.as_ref().map(|q| &q.0));
+        let mut log = Vec::new();
+        let compute = mode == ShadowMode::Compute;
         let hdr_view = &t.hdr.view;
         let gp_view = t.gbuffer_position.create_view(&Default::default());
         let gn_view = t.gbuffer_normal.create_view(&Default::default());
@@ -1209,12 +1340,13 @@ impl Renderer {
                         load: wgpu::LoadOp::Clear(0.0),
                         store: wgpu::StoreOp::Store,
                     }),
-                    stencil_ops: Some(wgpu::Operations {
+                    // The compute mode has no stencil volumes: its stencil aspect is untouched.
+                    stencil_ops: (!compute).then_some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(0),
                         store: wgpu::StoreOp::Store,
                     }),
                 }),
-                timestamp_writes: timer.next(3).as_ref().map(|w| w.writes()),
+                timestamp_writes: timer.next(3, "depth pre-pass").as_ref().map(|w| w.writes()),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
@@ -1224,6 +1356,31 @@ impl Renderer {
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(0..g.objects.len() as u32, 0..1);
             }
+            log.push(PassRecord::render("depth pre-pass", true, !compute));
+        }
+
+        if let (true, Some(pass)) = (compute, self.compute.as_mut()) {
+            // Stage 5 (with the fog and stages 3–4 folded in): compute.
+            pass.encode(
+                context,
+                &mut encoder,
+                |label| timer.next(5, label).map(|w| w.compute_writes()),
+                &world_group,
+                &t.gbuffer_group,
+                &t.hdr.view,
+                g,
+                collect_work,
+            );
+            for label in ["compute: bin flip surfaces", "compute: shade"] {
+                log.push(PassRecord {
+                    label,
+                    compute: true,
+                    depth: false,
+                    stencil: false,
+                    resources: crate::planes_compute::RESOURCES.to_vec(),
+                });
+            }
+            return self.finish(context, encoder, timer, log);
         }
 
         // Stage 3: ambient fog (clears the radiance target).
@@ -1235,10 +1392,11 @@ impl Renderer {
                     wgpu::LoadOp::Clear(wgpu::Color::BLACK),
                 ))],
                 depth_stencil_attachment: Some(read_only_depth(&t.depth_view)),
-                timestamp_writes: timer.next(3).as_ref().map(|w| w.writes()),
+                timestamp_writes: timer.next(3, "ambient fog").as_ref().map(|w| w.writes()),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
+            log.push(PassRecord::render("ambient fog", true, false));
             pass.set_pipeline(&self.fog);
             pass.set_bind_group(0, &world_group, &[0]);
             pass.set_bind_group(1, &t.gbuffer_group, &[]);
@@ -1261,10 +1419,11 @@ impl Renderer {
                             store: wgpu::StoreOp::Store,
                         }),
                     }),
-                    timestamp_writes: timer.next(3).as_ref().map(|w| w.writes()),
+                    timestamp_writes: timer.next(3, "shadow volumes").as_ref().map(|w| w.writes()),
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
+                log.push(PassRecord::render("shadow volumes", true, true));
                 pass.set_bind_group(0, &world_group, &offset);
                 if let Some(buffer) = volume {
                     pass.set_pipeline(&self.volume);
@@ -1289,6 +1448,7 @@ impl Renderer {
                 &world_group,
                 &offset,
             );
+            log.push(PassRecord::render("blinn-phong", true, true));
             // Stage 4: Γ(O→P) where lit.
             self.fullscreen_lit_pass(
                 &mut encoder,
@@ -1301,8 +1461,11 @@ impl Renderer {
                 &world_group,
                 &offset,
             );
+            log.push(PassRecord::render("gamma on lit surfaces", true, true));
             // Stage 5: shadow planes.
             match mode {
+                // Drawn by the compute passes above.
+                ShadowMode::Compute => {}
                 ShadowMode::Exact => {
                     encoder.clear_buffer(&t.heads, 0, None);
                     {
@@ -1310,9 +1473,20 @@ impl Renderer {
                             label: Some("exact: append crossings"),
                             color_attachments: &[],
                             depth_stencil_attachment: Some(read_only_depth(&t.depth_view)),
-                            timestamp_writes: timer.next(5).as_ref().map(|w| w.writes()),
+                            timestamp_writes: timer
+                                .next(5, "exact: append crossings")
+                                .as_ref()
+                                .map(|w| w.writes()),
                             occlusion_query_set: None,
                             multiview_mask: None,
+                        });
+                        log.push(PassRecord {
+                            resources: vec![
+                                "crossing-list heads",
+                                "crossing-list nodes",
+                                "crossing-list counters",
+                            ],
+                            ..PassRecord::render("exact: append crossings", true, false)
                         });
                         if let Some(buffer) = flips {
                             pass.set_pipeline(&self.append);
@@ -1331,9 +1505,21 @@ impl Renderer {
                                 wgpu::LoadOp::Load,
                             ))],
                             depth_stencil_attachment: None,
-                            timestamp_writes: timer.next(5).as_ref().map(|w| w.writes()),
+                            timestamp_writes: timer
+                                .next(5, "exact: resolve")
+                                .as_ref()
+                                .map(|w| w.writes()),
                             occlusion_query_set: None,
                             multiview_mask: None,
+                        });
+                        log.push(PassRecord {
+                            resources: vec![
+                                "crossing-list heads",
+                                "crossing-list nodes",
+                                "crossing-list counters",
+                                "stencil view",
+                            ],
+                            ..PassRecord::render("exact: resolve", false, true)
                         });
                         if flips.is_some() {
                             pass.set_pipeline(&self.resolve);
@@ -1356,10 +1542,18 @@ impl Renderer {
                                 store: wgpu::StoreOp::Store,
                             }),
                         }),
-                        timestamp_writes: timer.next(5).as_ref().map(|w| w.writes()),
+                        timestamp_writes: timer
+                            .next(5, "paper: sorted shadow planes")
+                            .as_ref()
+                            .map(|w| w.writes()),
                         occlusion_query_set: None,
                         multiview_mask: None,
                     });
+                    log.push(PassRecord::render(
+                        "paper: sorted shadow planes",
+                        true,
+                        true,
+                    ));
                     if let Some(buffer) = paper {
                         pass.set_bind_group(0, &world_group, &offset);
                         pass.set_bind_group(1, &t.gbuffer_group, &[]);
@@ -1371,6 +1565,18 @@ impl Renderer {
                 }
             }
         }
+        self.finish(context, encoder, timer, log)
+    }
+
+    /// Resolves the timestamps, submits the frame and waits for it.
+    #[allow(clippy::type_complexity)]
+    fn finish(
+        &self,
+        context: &GpuContext,
+        mut encoder: wgpu::CommandEncoder,
+        timer: PassTimer<'_>,
+        log: Vec<PassRecord>,
+    ) -> Result<(Vec<(u32, &'static str, f64)>, Vec<PassRecord>), RenderError> {
         let used = timer.used();
         if let (Some((set, resolve, staging)), true) = (&self.queries, used > 0) {
             encoder.resolve_query_set(set, 0..used, resolve, 0);
@@ -1381,15 +1587,15 @@ impl Renderer {
         if let (Some((_, _, staging)), true) = (&self.queries, used > 0) {
             let bytes = read_buffer(context, staging)?;
             let ticks: &[u64] = bytemuck::cast_slice(&bytes);
-            for (i, stage) in timer.stages.iter().enumerate() {
+            for (i, &(stage, label)) in timer.stages.iter().enumerate() {
                 let (a, b) = (ticks[2 * i], ticks[2 * i + 1]);
                 let ns = b.saturating_sub(a) as f64 * f64::from(self.timestamp_period);
-                out.push((*stage, ns * 1e-6));
+                out.push((stage, label, ns * 1e-6));
             }
         } else {
             context.wait_idle();
         }
-        Ok(out)
+        Ok((out, log))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -1398,7 +1604,7 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut PassTimer<'_>,
         stage: u32,
-        label: &str,
+        label: &'static str,
         pipeline: &wgpu::RenderPipeline,
         hdr_view: &wgpu::TextureView,
         t: &Targets,
@@ -1409,7 +1615,7 @@ impl Renderer {
             label: Some(label),
             color_attachments: &[Some(color_attachment(hdr_view, wgpu::LoadOp::Load))],
             depth_stencil_attachment: Some(read_only_depth(&t.depth_view)),
-            timestamp_writes: timer.next(stage).as_ref().map(|w| w.writes()),
+            timestamp_writes: timer.next(stage, label).as_ref().map(|w| w.writes()),
             occlusion_query_set: None,
             multiview_mask: None,
         });
@@ -1447,7 +1653,7 @@ fn read_only_depth(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilAtta
 /// Hands out timestamp-query pairs, one per timed pass, and remembers each pass's stage.
 struct PassTimer<'a> {
     set: Option<&'a wgpu::QuerySet>,
-    stages: Vec<u32>,
+    stages: Vec<(u32, &'static str)>,
 }
 
 struct PassWrites<'a> {
@@ -1463,6 +1669,14 @@ impl<'a> PassWrites<'a> {
             end_of_pass_write_index: Some(self.index + 1),
         }
     }
+
+    fn compute_writes(&self) -> wgpu::ComputePassTimestampWrites<'a> {
+        wgpu::ComputePassTimestampWrites {
+            query_set: self.set,
+            beginning_of_pass_write_index: Some(self.index),
+            end_of_pass_write_index: Some(self.index + 1),
+        }
+    }
 }
 
 impl<'a> PassTimer<'a> {
@@ -1473,13 +1687,13 @@ impl<'a> PassTimer<'a> {
         }
     }
 
-    fn next(&mut self, stage: u32) -> Option<PassWrites<'a>> {
+    fn next(&mut self, stage: u32, label: &'static str) -> Option<PassWrites<'a>> {
         let set = self.set?;
         let index = 2 * self.stages.len() as u32;
         if index + 2 > MAX_QUERIES {
             return None;
         }
-        self.stages.push(stage);
+        self.stages.push((stage, label));
         Some(PassWrites { set, index })
     }
 

@@ -12,6 +12,10 @@ pub fn all() -> Vec<(&'static str, String)> {
         ("passes.wgsl", crate::renderer::scene_wgsl()),
         ("planes_exact.wgsl", crate::renderer::exact_wgsl()),
         ("planes_paper.wgsl", crate::renderer::paper_wgsl()),
+        (
+            "planes_compute.wgsl",
+            crate::planes_compute::compute_wgsl(crate::HdrFormat::Rgba32Float),
+        ),
     ]
 }
 

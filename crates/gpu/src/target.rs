@@ -105,8 +105,11 @@ impl HdrTarget {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: format.texture_format(),
+            // STORAGE_BINDING: the compute mode writes the radiance from a compute shader
+            // (rgba16float and rgba32float are write-only storage formats of core WebGPU).
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::STORAGE_BINDING
                 | wgpu::TextureUsages::COPY_SRC
                 | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],

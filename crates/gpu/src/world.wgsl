@@ -56,6 +56,9 @@ struct LightGpu {
     // the paper's constant in-medium light path R for bounded medium slot 1 + k at component
     // k (mean over the medium's volume); −1 where unknown (a polyhedron)
     constant_r: array<vec4<f32>, 2>,
+    // compute mode: the camera's exact shadow count (x), first flip surface and their number
+    // (y, z), 0 (w)
+    shadow: vec4<u32>,
 }
 
 // Rust twin: `MaterialGpu` in frame_data.rs.
@@ -483,7 +486,7 @@ fn inscatter_piece(
         let x = s.d + s.h * cos_phi / sin_phi;
         var tau: vec3<f32>;
         if global_only {
-            // x + r = d + h cot(φ/2) (MATH.md §3).
+            // x + r = d + h cot(φ/2) (docs/math.md §3).
             tau = kt * (s.d + s.h * (cos_acc(0.5 * phi) / sh));
         } else {
             let xp = origin + x * dir;
@@ -592,6 +595,22 @@ fn soft_spot_cuts(light: LightGpu, origin: vec3<f32>, dir: vec3<f32>) -> ConeCut
 
 // Γ(O → X(x)) for light `light`: the in-scattered radiance over [0, x] ∩ media.
 fn inscatter_upto(p: Pieces, x: f32, origin: vec3<f32>, dir: vec3<f32>, light: LightGpu) -> vec3<f32> {
+    return inscatter_between(p, 0.0, x, origin, dir, light, false);
+}
+
+// The in-scattered radiance of light `light` over [x0, x] ∩ media. With `direct`, each
+// sub-piece is integrated over itself (crates/cpu analytic's `LitIntegration::Direct`, the
+// compute mode's lit intervals); without, as below from each piece's start (with x0 = 0 the
+// sum of differences of the other modes).
+fn inscatter_between(
+    p: Pieces,
+    x0: f32,
+    x: f32,
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    light: LightGpu,
+    direct: bool,
+) -> vec3<f32> {
     // A soft spot (crates/cpu analytic, soft spots): each piece is split at the view line's
     // crossings with the inner and outer cones, and each sub-piece [lo, hi] sorted by the
     // direction from S to its midpoint: inside the inner cone, the evaluator as
@@ -614,7 +633,10 @@ fn inscatter_upto(p: Pieces, x: f32, origin: vec3<f32>, dir: vec3<f32>, light: L
             break;
         }
         let x_end = min(p.x_b[i], x);
-        var lo = xa;
+        var lo = max(xa, x0);
+        if !(x_end > lo) {
+            continue;
+        }
         for (var j = 0u; j <= cuts.count; j++) {
             var hi = x_end;
             if j < cuts.count {
@@ -626,7 +648,7 @@ fn inscatter_upto(p: Pieces, x: f32, origin: vec3<f32>, dir: vec3<f32>, light: L
             var band = false;
             var terms = 0u;
             if hi > lo {
-                terms = select(2u, 1u, lo <= xa);
+                terms = select(2u, 1u, lo <= xa || direct);
                 if soft {
                     let mid = origin + (0.5 * (lo + hi)) * dir;
                     let c = dot(normalize(mid - light.position.xyz), light.spot_axis.xyz);
@@ -642,7 +664,7 @@ fn inscatter_upto(p: Pieces, x: f32, origin: vec3<f32>, dir: vec3<f32>, light: L
                 var a = xa;
                 var b = hi;
                 var sign = 1.0;
-                if band {
+                if band || direct {
                     a = lo;
                 } else if t == 1u {
                     b = lo;

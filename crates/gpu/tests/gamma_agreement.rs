@@ -1,5 +1,5 @@
 //! The WGSL Γ evaluators agree with the Rust f32 evaluators of crepuscular-scatter on the
-//! accuracy grid (MATH.md §8, `scatter::accuracy::visible_grid`), evaluated in a compute shader.
+//! accuracy grid (docs/math.md §8, `scatter::accuracy::visible_grid`), evaluated in a compute shader.
 //!
 //! Runs on lavapipe in CI; skips with a message only when there is no adapter and `CI` is unset.
 

@@ -1,5 +1,6 @@
 //! Every built-in scene: the GPU renderer in exact mode against the analytic CPU renderer,
-//! relative RMSE ≤ 1%; the paper mode's difference is reported.
+//! relative RMSE ≤ 1%; the compute mode ≤ 1% and no worse than the larger of 1.5× the exact
+//! mode's figure and 1e-3, with every walk consistent; the paper mode's difference is reported.
 //!
 //! Runs on lavapipe in CI; skips with a message only when there is no adapter and `CI` is unset.
 
@@ -48,6 +49,38 @@ fn builtin_scenes_exact_mode_match_the_analytic_cpu_renderer() {
             ..RenderOptions::default()
         };
         let (paper_image, _) = common::gpu_image(&context, &mut renderer, &frame, W, H, &paper);
+        let compute = RenderOptions {
+            shadow_mode: ShadowMode::Compute,
+            ..RenderOptions::default()
+        };
+        let (compute_image, compute_stats) =
+            common::gpu_image(&context, &mut renderer, &frame, W, H, &compute);
+        // The compute mode ray-casts its crossings as the CPU renderer does (in f32) and
+        // integrates lit intervals directly as it does; its bound is the issue's: within 1%,
+        // and no worse than 1.5× the exact mode (or 1e-3, below which both are f32 rounding).
+        let c_bound = 0.01f64.min((1.5 * e).max(1e-3));
+        let c = common::relative_rmse(
+            &format!("{name}-compute"),
+            &compute_image,
+            &expected,
+            c_bound,
+        );
+        eprintln!(
+            "{name}: compute relative RMSE {c:.5} (bound {c_bound:.5}; {} tile-plane pairs, {} \
+             inconsistent walks, {} overflowed walks)",
+            compute_stats.tile_pairs,
+            compute_stats.inconsistent_walks,
+            compute_stats.pixel_overflow
+        );
+        if c.is_nan() || c > c_bound {
+            failures.push(format!("{name} compute mode: {c:.5} > {c_bound:.5}"));
+        }
+        if compute_stats.inconsistent_walks > 0 || compute_stats.pixel_overflow > 0 {
+            failures.push(format!(
+                "{name} compute mode: {} inconsistent and {} overflowed walks",
+                compute_stats.inconsistent_walks, compute_stats.pixel_overflow
+            ));
+        }
         let p = common::relative_rmse(
             &format!("{name}-paper"),
             &paper_image,
@@ -122,5 +155,5 @@ fn builtin_scenes_exact_mode_match_the_analytic_cpu_renderer() {
             failures.push(format!("{name} paper mode: {p:.4}"));
         }
     }
-    assert!(failures.is_empty(), "exact mode above 1%: {failures:?}");
+    assert!(failures.is_empty(), "{failures:?}");
 }

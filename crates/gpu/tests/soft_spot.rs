@@ -41,7 +41,7 @@ fn soft_spot_edges_match_the_cpu_renderer_in_both_shadow_modes() {
     ] {
         let frame = spot_frame(soft, camera);
         let expected = common::cpu_image(&frame, W, H);
-        for mode in [ShadowMode::Exact, ShadowMode::Paper] {
+        for mode in [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute] {
             let options = RenderOptions {
                 shadow_mode: mode,
                 ..RenderOptions::default()

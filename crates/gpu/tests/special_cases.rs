@@ -1,14 +1,19 @@
-//! The configurations the paper's stencil strategy does not handle by itself, GPU (exact mode)
-//! against the analytic CPU renderer, each within 1% relative RMSE:
+//! The configurations the paper's stencil strategy does not handle by itself, GPU (exact and
+//! compute modes) against the analytic CPU renderer, each within 1% relative RMSE:
 //! * the camera inside a shadow volume (under a slab, looking out at the lit floor);
 //! * the camera inside a bounded medium (a fog box around it, clear air outside);
-//! * overlapping shadow volumes from two casters and two lights (shadow in shadow, per light).
+//! * a light inside a bounded medium;
+//! * overlapping shadow volumes from two casters and two lights (shadow in shadow, per light);
+//! * an open mesh (the Utah teapot, 96 boundary edges) as a caster.
+//!
+//! The compute mode's walks must also all be consistent (none going below 0) and within its
+//! 64 crossings per pixel.
 //!
 //! Runs on lavapipe in CI; skips with a message only when there is no adapter and `CI` is unset.
 
 mod common;
 
-use gpu::{RenderOptions, Renderer};
+use gpu::{RenderOptions, Renderer, ShadowMode};
 
 const W: u32 = 192;
 const H: u32 = 144;
@@ -40,22 +45,26 @@ fn check(name: &str, frame: &scene::Frame) {
     };
     let expected = common::cpu_image(frame, W, H);
     let mut renderer = Renderer::new(&context);
-    let (actual, stats) = common::gpu_image(
-        &context,
-        &mut renderer,
-        frame,
-        W,
-        H,
-        &RenderOptions::default(),
-    );
-    let e = common::relative_rmse(name, &actual, &expected, 0.01);
-    eprintln!(
-        "{name}: relative RMSE {e:.5} ({} planes, {} crossings)",
-        stats.shadow_planes, stats.list_nodes
-    );
-    // Same bound as the built-in scenes, for the same reason: only pixels straddling an edge
-    // differ between rasterization and ray casting.
-    assert!(e <= 0.01, "{name}: relative RMSE {e}");
+    for mode in [ShadowMode::Exact, ShadowMode::Compute] {
+        let options = RenderOptions {
+            shadow_mode: mode,
+            ..RenderOptions::default()
+        };
+        let (actual, stats) = common::gpu_image(&context, &mut renderer, frame, W, H, &options);
+        let label = format!("{name}-{}", mode.name());
+        let e = common::relative_rmse(&label, &actual, &expected, 0.01);
+        eprintln!(
+            "{label}: relative RMSE {e:.5} ({} planes, {} crossings, {} inconsistent walks)",
+            stats.shadow_planes, stats.list_nodes, stats.inconsistent_walks
+        );
+        // Same bound as the built-in scenes, for the same reason: only pixels straddling an
+        // edge differ between rasterization and ray casting.
+        assert!(e <= 0.01, "{label}: relative RMSE {e}");
+        if mode == ShadowMode::Compute {
+            assert_eq!(stats.inconsistent_walks, 0, "{label}: inconsistent walks");
+            assert_eq!(stats.pixel_overflow, 0, "{label}: overflowed walks");
+        }
+    }
 }
 
 #[test]
@@ -184,4 +193,77 @@ translation = [0.3, 1.6, 0.2]
         );
     }
     check("two-casters-two-lights", &frame);
+}
+
+#[test]
+fn light_inside_a_bounded_medium() {
+    let frame = frame_of(
+        "light-in-medium",
+        r#"
+[camera]
+position = [3.5, 2.2, 6.5]
+look_at = [0.0, 1.5, 0.0]
+fov_y = 50.0
+
+[[media]]
+name = "smoke box"
+kt = [0.35, 0.35, 0.35]
+albedo = [0.8, 0.8, 0.8]
+phase = "hg"
+g = 0.6
+box = { min = [-2.0, 0.0, -2.0], max = [2.0, 4.0, 2.0] }
+
+[[lights]]
+name = "inside"
+position = [0.0, 3.2, 0.0]
+intensity = [60.0, 55.0, 50.0]
+
+[[objects]]
+name = "ball"
+uv_sphere = { radius = 0.45, segments = 24, rings = 12 }
+translation = [0.4, 1.9, 0.3]
+"#,
+    );
+    assert!(frame.media[0].shape.contains(frame.lights[0].position));
+    assert!(!frame.media[0].shape.contains(frame.camera.position()));
+    check("light-in-medium", &frame);
+}
+
+#[test]
+fn an_open_mesh_casts_its_shadow() {
+    // The Utah teapot as distributed: 96 boundary edges (lid and spout openings), so its
+    // silhouettes include boundary edges and its shadow volume is bounded as
+    // geometry::silhouette documents for open meshes.
+    let teapot = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/teapot-open.obj");
+    let frame = frame_of(
+        "open-teapot",
+        &format!(
+            r#"
+[camera]
+position = [2.5, 2.4, 5.5]
+look_at = [0.0, 1.0, 0.0]
+fov_y = 50.0
+
+[medium]
+kt = [0.1, 0.1, 0.1]
+albedo = [1.0, 1.0, 1.0]
+phase = "hg"
+g = 0.4
+
+[[lights]]
+name = "lamp"
+position = [0.6, 4.5, 0.4]
+intensity = [60.0, 58.0, 55.0]
+
+[[objects]]
+name = "teapot"
+mesh = "{teapot}"
+scale = 0.4
+translation = [0.0, 0.9, 0.0]
+material = {{ diffuse = [0.7, 0.6, 0.5] }}
+"#
+        ),
+    );
+    assert!(frame.objects.iter().any(|o| o.name == "teapot"));
+    check("open-teapot", &frame);
 }

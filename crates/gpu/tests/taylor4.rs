@@ -63,7 +63,7 @@ fn gpu_taylor4_matches_the_cpu_taylor4_and_differs_from_gl16_where_the_paper_is_
             failures.push(format!("{name}: {e:.4}"));
         }
         // Forward scattering (HG g = 0.3) puts Taylor-4 several percent off on bunny-fog
-        // (MATH.md §8): the GPU image must sit much closer to the CPU Taylor-4 image than to
+        // (docs/math.md §8): the GPU image must sit much closer to the CPU Taylor-4 image than to
         // the GPU gl16 one. A GPU path that still ran gl16 would invert the ratio (gl16 agrees
         // with the CPU within 2.6e-3 there, tests/scenes.rs).
         if name == "bunny-fog" && (d.is_nan() || d <= 5.0 * e) {

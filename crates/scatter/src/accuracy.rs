@@ -1,13 +1,13 @@
-//! The accuracy study's parameter grid (MATH.md §8) and error statistics, shared by the tests
+//! The accuracy study's parameter grid (docs/math.md §8) and error statistics, shared by the tests
 //! and the CLI's `accuracy` report.
 //!
 //! The lattice is 10 kt (1e−3 … 2, log-spaced) × 11 h (1e−2 … 1e2, log) × 9 d (−100 … 100,
-//! symmetric log: 0, ±0.1, ±1, ±10, ±100) × 11 L (1e−2 … 1e3, log) = 10 890 view segments O→P with the camera at the segment
-//! start (x_a = 0, x_b = L), giving u = kt·h from 1e−5 to 200. The *visible* subset keeps the
+//! symmetric log: 0, ±0.1, ±1, ±10, ±100) × 11 L (1e−2 … 1e3, log) = 10 890 view segments O→P
+//! with the camera at the segment start (x_a = 0, x_b = L), giving u = kt·h from 1e−5 to 200. The *visible* subset keeps the
 //! cases with kt·|OS| ≤ 5 (|OS| = √(d² + h²)); outside it Γ ≤ e^{−5} × its glow scale and a
 //! relative error is meaningless for images. On the lattice itself the visible subset has
-//! 8 239 cases, as in MATH.md (this count is what fixes the d axis: a linear d axis would give
-//! 6 523).
+//! 8 239 cases, as in docs/math.md §8 (this count is what fixes the d axis: a linear d axis
+//! would give 6 523).
 //!
 //! [`visible_grid`] jitters every lattice point by a seeded uniform offset of up to half a cell
 //! on each axis (in log space for kt, h, L and |d|; d = 0 moves by up to ±0.03), so that tests do not sit only on the lattice, and
@@ -70,7 +70,7 @@ fn log_axis(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The 10 × 11 × 9 × 11 lattice of MATH.md §8 (all 10 890 cases, not only the visible ones).
+/// The 10 × 11 × 9 × 11 lattice of docs/math.md §8 (all 10 890 cases, not only the visible ones).
 pub fn lattice() -> Vec<GridCase> {
     let kts = log_axis(1e-3, 2.0, 10);
     let hs = log_axis(1e-2, 1e2, 11);
@@ -167,11 +167,11 @@ mod tests {
     fn lattice_has_math_md_size_and_visible_count() {
         let l = lattice();
         assert_eq!(l.len(), 10_890);
-        // MATH.md §8: 8 239 visible cases on the lattice.
+        // docs/math.md §8: 8 239 visible cases on the lattice.
         assert_eq!(l.iter().filter(|c| c.is_visible()).count(), 8_239);
         let u_min = l.iter().map(GridCase::u).fold(f64::INFINITY, f64::min);
         let u_max = l.iter().map(GridCase::u).fold(0.0, f64::max);
-        // u from 1e−5 to 200 (MATH.md §8), up to the rounding of the log axes.
+        // u from 1e−5 to 200 (docs/math.md §8), up to the rounding of the log axes.
         assert!((u_min - 1e-5).abs() < 1e-18 && (u_max - 200.0).abs() < 1e-9);
     }
 

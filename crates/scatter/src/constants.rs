@@ -116,7 +116,7 @@ pub(crate) const G7_W: [f64; 4] = [
     0.417959183673469387755102040816327,
 ];
 
-/// The paper's degree-4 expansion (MATH.md §4): e^{−u t(θ)} = e^{−u} Σ_i P_i(u) θ^i + O(θ⁵),
+/// The paper's degree-4 expansion (docs/math.md §4): e^{−u t(θ)} = e^{−u} Σ_i P_i(u) θ^i + O(θ⁵),
 /// t(θ) = tan(π/4 + θ/2). Row i holds the coefficients of the polynomial P_i in u, lowest power
 /// first: P_0 = 1, P_1 = −u, P_2 = u(u−1)/2, P_3 = −u(u−1)(u−2)/6, P_4 = u(u³−6u²+11u−5)/24.
 pub const TAYLOR4_EXP_T: [[f64; 5]; 5] = [
@@ -127,7 +127,7 @@ pub const TAYLOR4_EXP_T: [[f64; 5]; 5] = [
     [0.0, -5.0 / 24.0, 11.0 / 24.0, -0.25, 1.0 / 24.0],
 ];
 
-/// The bounded-medium variant (MATH.md §6, the paper's constant-R model):
+/// The bounded-medium variant (docs/math.md §6, the paper's constant-R model):
 /// e^{−u tan θ} = Σ_i Q_i(u) θ^i + O(θ⁵), Q_0 = 1, Q_1 = −u, Q_2 = u²/2, Q_3 = −(u/3 + u³/6),
 /// Q_4 = u²/3 + u⁴/24; rows as in [`TAYLOR4_EXP_T`].
 pub const TAYLOR4_EXP_TAN: [[f64; 5]; 5] = [

@@ -1,4 +1,4 @@
-//! The exact closed form of J with the complex exponential integral E1 (MATH.md §7c), for the
+//! The exact closed form of J with the complex exponential integral E1 (docs/math.md §7c), for the
 //! phase functions that are polynomials in w = (1 + cos α)/2: isotropic, Rayleigh, hazy, murky.
 //!
 //! In t = cot(φ/2) ∈ (0, ∞): dθ = 2 dt/(1 + t²) and w = 1/(1 + t²), so J is a combination of
@@ -15,8 +15,8 @@
 //! I_{n+1} = ([e t (1+t²)^{−n}] + u M_n + (2n−1) I_n) / (2n),
 //!
 //! ([·] = value at t_b minus value at t_a, e = e^{−u(t − t_a)}). This upward recurrence is
-//! unstable for large u (MATH.md §7c: hazy reaches an error of 1.9, murky 3e18, for u ≳ 10–50).
-//! We therefore carry a first-order bound of the absolute error through the recurrence, starting
+//! unstable for large u (docs/math.md §7c: hazy reaches an error of 1.9, murky 3e18, for
+//! u ≳ 10–50). We therefore carry a first-order bound of the absolute error through the recurrence, starting
 //! from the rounding of Z, and [`j_exact`] falls back to adaptive quadrature when the bound
 //! exceeds [`EXACT_MAX_REL_ERR_BOUND`] of |J|. Henyey–Greenstein has no such closed form:
 //! `exact` evaluates it by adaptive quadrature.

@@ -4,11 +4,11 @@
 //! Γ(A→B) = ∫_{x_a}^{x_b} p(cos α) e^{−kt (r(x) + x)} / r(x)² dx for X(x) = O + xω, r = |X − S|,
 //! cos α = ((X − S)/r)·(−ω), per unit scattering coefficient and unit intensity (multiply by
 //! σs·I for radiance). x is measured from the camera O for every segment, so Γ is additive along
-//! the ray and any lit sub-segment is integrated directly (MATH.md §5). h is clamped to
+//! the ray and any lit sub-segment is integrated directly (docs/math.md §5). h is clamped to
 //! [`crate::H_MIN`].
 //!
-//! Bounded convex medium M (MATH.md §6): Γ_M = ∫ p e^{−kt (r_M(X) + x − x_entry)} / r² dx, with
-//! r_M(X) = |[X, S] ∩ M| exact at every node ([`RModel::Exact`]) or the paper's constant
+//! Bounded convex medium M (docs/math.md §6): Γ_M = ∫ p e^{−kt (r_M(X) + x − x_entry)} / r² dx,
+//! with r_M(X) = |[X, S] ∩ M| exact at every node ([`RModel::Exact`]) or the paper's constant
 //! ([`RModel::ConstantR`]).
 
 use glam::{DVec3, Vec3};
@@ -167,7 +167,7 @@ pub fn try_gamma(
     Ok(gamma(method, phase, kt, origin, dir, x_a, x_b, light))
 }
 
-/// How the light's path inside a bounded medium is modelled (MATH.md §6).
+/// How the light's path inside a bounded medium is modelled (docs/math.md §6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum RModel {
     /// r_M(X) = |[X, S] ∩ M| computed exactly at every quadrature node.
@@ -193,7 +193,7 @@ impl RModel {
 /// Gauss–Legendre methods use their nodes in the φ-form; `quadrature` and `exact` use adaptive
 /// quadrature (there is no closed form with exact in-medium paths); `taylor4` supports only the
 /// paper's [`RModel::ConstantR`], where the kernel becomes p(π/2+θ) e^{−u tan θ} and only the
-/// coefficients change (MATH.md §6). Bounded evaluation runs in f64 for every method; the f32
+/// coefficients change (docs/math.md §6). Bounded evaluation runs in f64 for every method; the f32
 /// methods use the node counts of their f64 twins. Arguments are checked as in [`try_gamma`]
 /// plus `x_entry` finite ≥ 0 and R finite ≥ 0.
 #[allow(clippy::too_many_arguments)]

@@ -1,4 +1,4 @@
-//! Per-segment geometry of a view ray relative to a point light (MATH.md §1, §3, §7a).
+//! Per-segment geometry of a view ray relative to a point light (docs/math.md §1, §3, §7a).
 //!
 //! For the ray X(x) = O + xω and the light S: d = (S − O)·ω, h = |(S − O) × ω| (clamped to
 //! [`crate::H_MIN`]), and for the segment [x_a, x_b] the φ-angles φ = atan2(h, x − d) ∈ (0, π)
@@ -6,8 +6,8 @@
 //! peak), the segment's angular width Δ = φ_a − φ_b computed without cancellation, and
 //! t_a = tan(π/4 + θ_a/2) = cot(φ_a/2) in the cancellation-free form of the two signs of
 //! x_a − d. With these, Γ(A→B) = e^{−kt(x_a + r_a)} / h · J, where
-//! J = ∫_{φ_b}^{φ_a} p(−cos φ) e^{−u(cot(φ/2) − t_a)} dφ is O(1) (MATH.md eq. 2b, generalised
-//! from the camera to any start point A so lit sub-segments integrate directly).
+//! J = ∫_{φ_b}^{φ_a} p(−cos φ) e^{−u(cot(φ/2) − t_a)} dφ is O(1) (docs/math.md §3, eq. (2b),
+//! from any start point A, so that lit sub-segments integrate directly).
 
 use glam::{DVec3, Vec3};
 
@@ -137,7 +137,7 @@ mod tests {
         assert!((g.delta - (g.phi_a - g.phi_b)).abs() < 1e-14);
         assert!((g.psi_a + g.phi_a - std::f64::consts::PI).abs() < 1e-14);
         assert!((g.t_a - 1.0 / (0.5 * g.phi_a).tan()).abs() < 1e-14);
-        // x + r = d + h t (MATH.md §3).
+        // x + r = d + h t (docs/math.md §3).
         assert!((1.0 + g.r_a - (g.d + g.h * g.t_a)).abs() < 1e-13);
     }
 

@@ -1,5 +1,5 @@
-//! Gauss–Legendre evaluation of J in the cancellation-free φ-form (MATH.md §7a), in f64 and
-//! f32, and the paper's degree-4 Taylor evaluator (MATH.md §4).
+//! Gauss–Legendre evaluation of J in the cancellation-free φ-form (docs/math.md §7a), in f64 and
+//! f32, and the paper's degree-4 Taylor evaluator (docs/math.md §4).
 //!
 //! φ-form: with the segment geometry of [`crate::Segment`], the N nodes are
 //! φ_k = φ_b + Δ(1 + x_k)/2, δ_k = φ_a − φ_k = Δ(1 − x_k)/2 and ψ_k = ψ_a + δ_k = π − φ_k, and
@@ -8,8 +8,8 @@
 //! w_k = sin²(φ_k/2) = (1 + cos α_k)/2, w̄_k = sin²(ψ_k/2) = (1 − cos α_k)/2,
 //!
 //! because cot(φ_k/2) − cot(φ_a/2) = sin(δ_k/2)/(sin(φ_k/2) sin(φ_a/2)). No quantity is a
-//! difference of nearly equal numbers, so f32 loses only rounding (MATH.md measured ≤ 2e−5
-//! against f64 with this HG form). Per node: three sines (two without HG), one division, one
+//! difference of nearly equal numbers, so f32 loses only rounding (docs/math.md §7a: ≤ 2e−5
+//! against f64 even with the plain HG denominator, which this form improves). Per node: three sines (two without HG), one division, one
 //! exponential.
 //!
 //! Taylor-4: Λ_u(θ) = p(π/2 + θ) e^{−u t(θ)} ≈ Σ_{i≤4} c_i(u) θ^i with

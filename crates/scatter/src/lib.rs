@@ -2,7 +2,7 @@
 //! and the in-scattering evaluators Γ for a point light (Biri, Arquès & Michelin, "Real time
 //! rendering of atmospheric scattering and volumetric shadows", WSCG 2006).
 //!
-//! Symbols follow the paper and the project's MATH.md: `kt` extinction per scene unit,
+//! Symbols follow the paper and docs/math.md §1: `kt` extinction per scene unit,
 //! `albedo` Ω, σs = Ω·kt, `g` the Henyey–Greenstein asymmetry, `d` the signed distance from the
 //! camera O to the foot T of the perpendicular from the light S onto the view line, `h` = |ST|,
 //! `theta` θ the angle at S from ST, `phi` φ = π/2 − θ, `u` = kt·h.

@@ -1,7 +1,7 @@
 //! `log-gl16x2`: a beyond-the-paper evaluator with max relative error ≤ 1e−5 on the visible
-//! grid for all seven phase functions, at 32 nodes (about twice `gl16`).
+//! grid for all seven phase functions, at 32 nodes (twice as many as `gl16`).
 //!
-//! Why plain Gauss–Legendre stalls at ≈ 1/N² (MATH.md §8): the kernel of J has features much
+//! Why plain Gauss–Legendre stalls at ≈ 1/N² (docs/math.md §8): the kernel of J has features much
 //! narrower than the interval next to its two poles at θ = ±π/2 — the backward boundary layer
 //! e^{−2u/φ} of width ≈ 2u near φ = 0 when the ray runs far beyond the light, and the forward
 //! peak of width ≈ 1 − g near ψ = π − φ = 0 when the ray starts far before it — and e^{−u(t−t_a)}
@@ -17,27 +17,16 @@
 //! becomes a smooth O(1)-wide switch (e^{−2u e^{−s}}, a Lorentzian in e^σ, …) and the Jacobian
 //! φ (or ψ + ε) vanishes where the kernel is flat, so 16 nodes per side reach ~1e−6.
 //!
-//! Measured on `visible_grid(1)` against adaptive quadrature (max relative error; the study
-//! example `cargo run --release -p crepuscular-scatter --example logpole` reproduces it):
-//!
-//! | variant | iso | Rayleigh | HG 0.3 | HG 0.7 | HG 0.9 | hazy | murky |
-//! |---|---|---|---|---|---|---|---|
-//! | plain GL-16 (reference point) | 8.4e−4 | 1.2e−3 | 7.9e−4 | 7.9e−4 | 2.2e−3 | 8.3e−4 | 8.3e−4 |
-//! | log-pole, no shift (ε = 0), 2×16 | 3.3e−10 | 2.3e−7 | 2.2e−7 | 1.6e−5 | 1.7e−4 | 1.0e−5 | 2.9e−4 |
-//! | shift also on the beyond side (ε = 0.3·2u) | 2.8e−2 | 2.8e−2 | 1.2e−7 | 2.6e−6 | 3.7e−6 | 4.4e−6 | 1.2e−8 |
-//! | **chosen: forward shift only, 2×16** | 3.3e−10 | 2.3e−7 | 1.6e−7 | 4.5e−6 | 5.8e−6 | 1.0e−5 | 1.1e−8 |
-//! | chosen, 2×14 (28 nodes) | 3.2e−7 | 5.4e−6 | 9.4e−7 | 2.6e−5 | 3.3e−5 | 5.3e−5 | 3.3e−7 |
-//! | chosen, 2×12 (24 nodes) | 3.4e−8 | 5.9e−5 | 1.9e−5 | 1.6e−4 | 2.0e−4 | 1.9e−4 | 9.7e−7 |
-//! | chosen, 2×10 | 3.9e−7 | 1.4e−4 | 2.1e−4 | 1.0e−3 | 1.2e−3 | 5.8e−4 | 3.5e−5 |
-//! | chosen, 2×8 | 4.5e−6 | 3.6e−3 | 1.8e−3 | 5.9e−3 | 6.7e−3 | 1.4e−3 | 3.6e−4 |
-//! | chosen, 4×8 (log-midpoint splits) | 1.3e−8 | 7.1e−5 | 4.2e−5 | 2.7e−4 | 3.4e−4 | 2.5e−4 | 1.1e−6 |
+//! Max relative error on `visible_grid(1)` against adaptive quadrature, f64: isotropic
+//! 3.3e−10, Rayleigh 2.3e−7, HG 0.3 1.6e−7, HG 0.7 4.5e−6, HG 0.9 5.8e−6, hazy 1.0e−5, murky
+//! 1.1e−8 (`cargo run --release -p crepuscular-scatter --example logpole` reproduces it; the
+//! variants of the scheme that were tried are tabulated in docs/math.md §10).
 //!
 //! Cost, measured with `cargo bench -p crepuscular-scatter` on the shared 2-core CI machine
 //! (noisy): 3.1× `gl16` in f64 and 3.5× `gl16-f32` in f32 for isotropic, 2.6× / 3.5× for
 //! HG 0.9 — more than the "about twice" aimed at, because each node needs an expm1 and a
 //! sin_cos where the plain φ-form needs two sines. In GPU terms (SFU issue slots per node: 5
-//! against 4, or 5 for HG) the ratio is 2.0–2.5×. The 2×14 variant in the table halves the
-//! margin to the 1e−4 goal for 7/8 of the cost.
+//! against 4, or 5 for HG) the ratio is 2.0–2.5×.
 //!
 //! Cost per node: one expm1 (node map), one sin_cos (w, w̄ and t = cot(φ/2) = cos/sin), one
 //! division and the exponential of −u(t − t_a). Unlike the plain φ-form, t − t_a is a

@@ -1,10 +1,10 @@
 //! A homogeneous participating medium: RGB extinction `kt`, RGB `albedo`, a phase function and
 //! the paper's constant ambient term for multiple scattering.
 //!
-//! In the paper's model (Biri, Arquès & Michelin 2006, eq. 1; MATH.md §2) the radiance reaching
-//! the camera along a view ray is the attenuated surface radiance, plus single scattering from
-//! each light, σs ∫ p e^{−kt(r + x)} I / r² dx with σs = albedo · kt, plus a constant ambient
-//! radiance standing in for multiple scattering. All three coefficients are per RGB channel.
+//! In the paper's model (Biri, Arquès & Michelin 2006, eq. 1; docs/math.md §2) the radiance
+//! reaching the camera along a view ray is the attenuated surface radiance, plus single
+//! scattering from each light, σs ∫ p e^{−kt(r + x)} I / r² dx with σs = albedo · kt, plus a
+//! constant ambient radiance standing in for multiple scattering. All three coefficients are per RGB channel.
 
 use crate::{Phase, ScatterError};
 

@@ -2,10 +2,10 @@
 //!
 //! | name | what | precision |
 //! |---|---|---|
-//! | `taylor4` | the paper's degree-4 Taylor expansion about θ = 0 with the annex coefficients (MATH.md §4) | f64 |
-//! | `gl8`, `gl16` | Gauss–Legendre with 8 / 16 nodes in the cancellation-free φ-form (MATH.md §7a) | f64 |
+//! | `taylor4` | the paper's degree-4 Taylor expansion about θ = 0 with the annex coefficients (docs/math.md §4) | f64 |
+//! | `gl8`, `gl16` | Gauss–Legendre with 8 / 16 nodes in the cancellation-free φ-form (docs/math.md §7a) | f64 |
 //! | `gl8-f32`, `gl16-f32` | the same in single precision (what the GPU runs) | f32 |
-//! | `exact` | E1 closed form (MATH.md §7c) where it is stable, adaptive quadrature elsewhere | f64 |
+//! | `exact` | E1 closed form (docs/math.md §7c) where it is stable, adaptive quadrature elsewhere | f64 |
 //! | `quadrature` | globally adaptive Gauss–Kronrod (ground truth, ~1e−12 relative) | f64 |
 //! | `log-gl16x2` | beyond the paper: 2 × 16 Gauss–Legendre nodes in log-pole variables, ≤ 1e−5 (see [`crate::logpole`]) | f64 |
 //! | `log-gl16x2-f32` | the same in single precision | f32 |

@@ -2,8 +2,8 @@
 //!
 //! The scattering angle α is measured between the light's direction of travel (from the light S
 //! to the scattering point X) and the direction toward the camera, so `cos α = 1` is forward
-//! scattering (MATH.md §1). The five phase functions of the paper's setting
-//! (Biri, Arquès & Michelin 2006, annex; MATH.md §4):
+//! scattering (docs/math.md §1). The five phase functions of the paper's setting
+//! (Biri, Arquès & Michelin 2006, annex; docs/math.md §4):
 //!
 //! | name | p(μ), μ = cos α |
 //! |---|---|
@@ -13,11 +13,11 @@
 //! | hazy Mie | (1 + 9 ((1 + μ)/2)^8) / 8π |
 //! | murky Mie | 33 (1 + 50 ((1 + μ)/2)^32) / 332π |
 //!
-//! The hazy and murky normalisations follow from ∫₋₁¹ ((1+μ)/2)^n dμ = 2/(n+1) (MATH.md §4);
+//! The hazy and murky normalisations follow from ∫₋₁¹ ((1+μ)/2)^n dμ = 2/(n+1) (docs/math.md §4);
 //! the hazy/murky lobes are those of Nishita et al. as used by the paper.
 //!
 //! Besides `eval(μ)`, the evaluators use a cancellation-free form in terms of the half angle of
-//! φ = angle between the view direction ω and SX (MATH.md §7a): with
+//! φ = angle between the view direction ω and SX (docs/math.md §7a): with
 //! w = (1 + μ)/2 = sin²(φ/2) and w̄ = (1 − μ)/2 = cos²(φ/2), the HG denominator is written
 //! (1 − g)² + 4g w̄, which stays accurate at the forward peak (w̄ → 0).
 
@@ -105,7 +105,7 @@ impl Phase {
         }
     }
 
-    /// The seven phase functions of the accuracy study (MATH.md §8): isotropic, Rayleigh,
+    /// The seven phase functions of the accuracy study (docs/math.md §8): isotropic, Rayleigh,
     /// HG 0.3, 0.7, 0.9, hazy, murky.
     pub fn study_set() -> [Phase; 7] {
         [
@@ -203,9 +203,9 @@ impl Phase {
     }
 
     /// Taylor coefficients b_0..b_4 of θ ↦ p(cos α(θ)) about θ = 0, where cos α = −sin θ
-    /// (θ is the angle at the light from the foot T of the perpendicular, MATH.md §3):
+    /// (θ is the angle at the light from the foot T of the perpendicular, docs/math.md §3):
     /// p(π/2 + θ) = Σ b_i θ^i + O(θ⁵). These are the phase factors of the paper's degree-4
-    /// expansion (MATH.md §4); they are exact series products, not fits.
+    /// expansion (docs/math.md §4); they are exact series products, not fits.
     pub fn taylor4_series(&self) -> [f64; 5] {
         // μ(θ) = −sin θ, w = (1 + μ)/2.
         let sin = Series([0.0, 1.0, 0.0, -1.0 / 6.0, 0.0]);
@@ -377,7 +377,7 @@ mod tests {
 
     #[test]
     fn hg_series_matches_math_md_closed_forms() {
-        // MATH.md §4 lists the HG coefficients (times 1/4π) in closed form.
+        // docs/math.md §4 lists the HG coefficients (times 1/4π) in closed form.
         for g in [0.3f64, 0.7, 0.9, -0.4] {
             let a = 1.0 + g * g;
             let expected = [
@@ -400,7 +400,7 @@ mod tests {
                 );
             }
         }
-        // Hazy, times 8π: 265/256, −9/32, 63/64, −123/64, 273/128 (MATH.md §4).
+        // Hazy, times 8π: 265/256, −9/32, 63/64, −123/64, 273/128 (docs/math.md §4).
         let hazy = Phase::HazyMie.taylor4_series();
         let expected = [
             265.0 / 256.0,

@@ -6,9 +6,9 @@
 //! smooth panel by many orders of magnitude, so the requested 1e−12 yields results correct to
 //! about rounding.
 //!
-//! J is integrated over δ = φ_a − φ (MATH.md §3, §7a) with the cancellation-free exponent
+//! J is integrated over δ = φ_a − φ (docs/math.md §3, §7a) with the cancellation-free exponent
 //! cot(φ/2) − t_a = sin((φ_a − φ)/2)/(sin(φ/2) sin(φ_a/2)) and initial breakpoints at the
-//! kernel's features (MATH.md §8): optical depths u(t − t_a) ∈ {1/2, 2, 8, 32} (which near
+//! kernel's features (docs/math.md §8): optical depths u(t − t_a) ∈ {1/2, 2, 8, 32} (which near
 //! φ = 0 are also the backward boundary layer of width ≈ 2u), the forward peak at angular
 //! distances k(1 − |g|) from φ = π (HG) or from φ = 0 (HG with g < 0), the Mie lobes' widths, and
 //! θ = 0 (the foot T). An independent x-domain integral of eq. (1) is provided as a cross-check

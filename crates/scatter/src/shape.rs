@@ -1,6 +1,6 @@
 //! Convex bounded media: box, sphere and convex polyhedron, with exact ray intervals.
 //!
-//! A bounded medium M fills a convex shape. Two quantities are needed (MATH.md §6): the view
+//! A bounded medium M fills a convex shape. Two quantities are needed (docs/math.md §6): the view
 //! ray's interval inside M, and for each point X of that interval the length
 //! r_M(X) = |[X, S] ∩ M| of the light path from the light S to X that lies inside M. Both come
 //! from one routine, [`ConvexShape::ray_interval`]: a slab test for the box, the stable quadratic
@@ -210,7 +210,7 @@ impl ConvexShape {
 
     /// Length of the segment [from, to] that lies inside the shape, |[from, to] ∩ M|. For a
     /// point X of a bounded medium and the light S this is the in-medium light path r_M(X) of
-    /// MATH.md §6.
+    /// docs/math.md §6.
     pub fn segment_length_inside(&self, from: DVec3, to: DVec3) -> f64 {
         let dir = to - from;
         let len = dir.length();
@@ -223,7 +223,7 @@ impl ConvexShape {
         }
     }
 
-    /// The paper's constant in-medium light path R for a light at `light` (MATH.md §6): the
+    /// The paper's constant in-medium light path R for a light at `light` (docs/math.md §6): the
     /// mean of r_M(X) = |[X, S] ∩ M| over the medium's volume, on a 12³ grid of cell centres
     /// of the bounding box (those inside the shape). `None` for a polyhedron, whose extent is
     /// not stored (renderers then take r_M at the middle of each evaluated segment).

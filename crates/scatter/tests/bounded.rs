@@ -1,5 +1,5 @@
-//! Bounded convex media (MATH.md §6): exact in-medium light paths, agreement with the unbounded
-//! evaluator when the medium encloses everything, and the paper's constant-R error.
+//! Bounded convex media (docs/math.md §6): exact in-medium light paths, agreement with the
+//! unbounded evaluator when the medium encloses everything, and the paper's constant-R error.
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -141,9 +141,9 @@ fn gl_bounded_agrees_with_bounded_quadrature() {
 
 #[test]
 fn constant_r_error_is_reported_and_grows_with_kt() {
-    // MATH.md §6: unit sphere, light outside at distance 2.5, R = volume mean 0.916 (the mean
-    // distance from a point of the ball to its boundary along a random direction, 3/4 × ... as
-    // tabulated there), 250 rays. The paper's model is only good for optically thin media.
+    // docs/math.md §6: unit sphere, light outside at distance 2.5, R = 0.916 (the volume mean of
+    // the in-medium light path r_M(X) = |[X, S] ∩ M| for this light, as tabulated there), 250
+    // rays. The paper's model is only good for optically thin media.
     let sphere = ConvexShape::sphere(DVec3::ZERO, 1.0).unwrap();
     let s = DVec3::new(0.0, 2.5, 0.0);
     let mut rng = Pcg64::seed_from_u64(6);
@@ -204,8 +204,8 @@ fn constant_r_error_is_reported_and_grows_with_kt() {
         );
         medians.push(median);
     }
-    // MATH.md measured medians 2.1%, 10.5%, 20%, 37%: the same growth, and the thinnest medium
-    // within a few percent.
+    // docs/math.md §6 lists medians of 2.1%, 10.5%, 20%, 37%: the same growth, and the thinnest
+    // medium within a few percent.
     assert!(medians.windows(2).all(|w| w[1] > w[0]), "{medians:?}");
     assert!(medians[0] < 0.05 && medians[3] > 0.15, "{medians:?}");
 }

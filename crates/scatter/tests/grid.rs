@@ -1,4 +1,4 @@
-//! Error budget of every evaluator on the seeded visible grid (MATH.md §8, §9), against
+//! Error budget of every evaluator on the seeded visible grid (docs/math.md §8, §9), against
 //! adaptive quadrature. Truth is computed once per phase function for the whole file.
 
 use std::sync::OnceLock;
@@ -94,7 +94,7 @@ fn exact_closed_form_agrees_with_quadrature() {
             "{phase}: closed form on {used} cases"
         );
     }
-    // MATH.md §9's reference self-check (≤ 1e−7 against quadrature) for `exact` as a method,
+    // docs/math.md §9's reference self-check (≤ 1e−7 against quadrature) for `exact` as a method,
     // with its fallbacks, on all seven phase functions.
     for i in 0..7 {
         let s = stats(Method::Exact, i);
@@ -105,7 +105,7 @@ fn exact_closed_form_agrees_with_quadrature() {
 #[test]
 fn x_domain_integral_agrees_with_theta_form() {
     // Eq. (1) integrated directly in x, with no change of variables, against the φ-form
-    // quadrature (MATH.md §9: ≤ 1e−8), on every 16th case for time.
+    // quadrature (docs/math.md §9: ≤ 1e−8), on every 16th case for time.
     for (i, phase) in Phase::study_set().iter().enumerate() {
         let worst = grid()
             .par_iter()
@@ -119,7 +119,7 @@ fn x_domain_integral_agrees_with_theta_form() {
 
 #[test]
 fn gl16_f32_meets_the_gpu_error_budget() {
-    // MATH.md §9: max ≤ 3e−3, p99 ≤ 3e−3, median ≤ 1e−6 for every phase function
+    // docs/math.md §9: max ≤ 3e−3, p99 ≤ 3e−3, median ≤ 1e−6 for every phase function
     // (measured there 2.2e−3 / 2.1e−3 / 1.7e−7).
     for i in 0..7 {
         let s = stats(Method::Gl16F32, i);
@@ -133,7 +133,7 @@ fn gl16_f32_meets_the_gpu_error_budget() {
 
 #[test]
 fn gl8_meets_its_budget_except_strong_forward_scattering() {
-    // MATH.md §9: GL-8 φ-form, g ≤ 0.7 or non-HG: max ≤ 6e−3.
+    // docs/math.md §9: GL-8 φ-form, g ≤ 0.7 or non-HG: max ≤ 6e−3.
     for i in [0, 1, 2, 3, 5, 6] {
         let s = stats(Method::Gl8F32, i);
         assert!(s.max <= 6e-3, "{}: {s:?}", Phase::study_set()[i]);
@@ -154,7 +154,7 @@ fn log_gl16x2_beats_1e_minus_4_everywhere() {
 
 #[test]
 fn f32_agrees_with_f64_of_the_same_evaluator() {
-    // MATH.md §9: ≤ 5e−5 (measured 2.2e−5 for HG 0.9 in the plain form; the HG w̄ form removes
+    // docs/math.md §9: ≤ 5e−5 (measured 2.2e−5 for HG 0.9 in the plain form; the HG w̄ form removes
     // most of it).
     for (m32, m64) in [
         (Method::Gl16F32, Method::Gl16),
@@ -179,7 +179,7 @@ fn f32_agrees_with_f64_of_the_same_evaluator() {
 
 #[test]
 fn taylor4_reproduces_the_papers_error_pattern() {
-    // Not a budget: the paper's evaluator is faithful, errors included (MATH.md §8): good for
+    // Not a budget: the paper's evaluator is faithful, errors included (docs/math.md §8): good for
     // isotropic central segments (median below 1%), wrong by ~100% for HG 0.9.
     let iso = stats(Method::Taylor4, 0);
     let hg09 = stats(Method::Taylor4, 4);

@@ -1,4 +1,4 @@
-//! Invariants of Γ and the sum of differences (MATH.md §5, §9), and bad input.
+//! Invariants of Γ and the sum of differences (docs/math.md §5, §9), and bad input.
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -56,7 +56,7 @@ fn empty_segment_is_zero_and_gamma_grows_with_length() {
 
 #[test]
 fn isotropic_no_extinction_limit_is_exact() {
-    // kt → 0: Γ = (θ_P − θ_O)/(4π h) exactly (MATH.md §3).
+    // kt → 0: Γ = (θ_P − θ_O)/(4π h) exactly (docs/math.md §3).
     let mut rng = Pcg64::seed_from_u64(3);
     for _ in 0..200 {
         let d = rng.random_range(-50.0..50.0);
@@ -86,7 +86,7 @@ fn isotropic_no_extinction_limit_is_exact() {
 
 #[test]
 fn f32_output_is_finite_at_extremes() {
-    // MATH.md §9: h = 1e−6, L = 1e−6, |d| = 1e4 in f32.
+    // docs/math.md §9: h = 1e−6, L = 1e−6, |d| = 1e4 in f32.
     for p in Phase::study_set() {
         for (kt, h, d, l) in [
             (2.0f32, 1e-6f32, 0.0f32, 1e3f32),
@@ -129,7 +129,7 @@ fn ray_through_the_light_is_finite() {
 
 #[test]
 fn sum_of_differences_matches_lit_segments() {
-    // MATH.md §5/§9: |Σ s_k Γ(O→X_k) − Γ_lit| ≤ 3e−3 Γ(O→P) on random shadow splits, with
+    // docs/math.md §5/§9: |Σ s_k Γ(O→X_k) − Γ_lit| ≤ 3e−3 Γ(O→P) on random shadow splits, with
     // Γ_lit integrated directly on the lit sub-segments by quadrature.
     let grid = visible_grid(11);
     let mut rng = Pcg64::seed_from_u64(5);

@@ -5,7 +5,7 @@
 //! bounded medium's shape moved by its track, each object's world-space mesh and transform.
 //!
 //! **Change detection.** Silhouettes need recomputing only for casters that moved, or for every
-//! caster of a light that moved (ARCHITECTURE.md §5). Frames are stateless values, so each
+//! caster of a light that moved (docs/architecture.md §5). Frames are stateless values, so each
 //! object, light and medium carries a `version`: a 64-bit FNV-1a hash of the bit patterns of
 //! its placement (the world transform; the light position and spot axis; the shape). Equal
 //! versions mean bit-identical placement; compare a frame's versions with those cached from an

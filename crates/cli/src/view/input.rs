@@ -18,7 +18,7 @@ pub enum Action {
     TogglePause,
     /// ←/→: step the time by this many steps (−1 or +1).
     StepTime(i32),
-    /// M: exact ↔ paper shadow-plane mode.
+    /// M: shadow-plane mode exact → paper → compute.
     ToggleShadowMode,
     /// E: next Γ evaluator (gl16 → gl8 → taylor4).
     ToggleEvaluator,
@@ -45,7 +45,7 @@ controls:
   W A S D            move target and eye (by key position: Z Q S D on AZERTY)
   Space              pause / resume time
   Left / Right       step time by 1/30 s
-  M                  shadow mode exact <-> paper
+  M                  shadow mode exact -> paper -> compute
   E                  evaluator gl16 -> gl8 -> taylor4 (the paper's)
   + / -              exposure +/- 0.5 stop
   R                  reset camera (follow the scene's camera again)

@@ -86,10 +86,7 @@ impl ViewState {
             Action::TogglePause => self.time.toggle_pause(),
             Action::StepTime(steps) => self.time.step(steps),
             Action::ToggleShadowMode => {
-                self.shadow_mode = match self.shadow_mode {
-                    ShadowMode::Exact => ShadowMode::Paper,
-                    ShadowMode::Paper => ShadowMode::Exact,
-                }
+                self.shadow_mode = self.shadow_mode.next();
             }
             Action::ToggleEvaluator => {
                 self.method = match self.method {
@@ -173,6 +170,7 @@ impl ViewState {
             shadow_mode: self.shadow_mode,
             method: self.method,
             nodes_per_pixel: self.nodes_per_pixel,
+            work: false,
         }
     }
 
@@ -220,6 +218,8 @@ mod tests {
         let mut s = state();
         assert_eq!(s.apply(Action::ToggleShadowMode), Effect::None);
         assert_eq!(s.render_options().shadow_mode, ShadowMode::Paper);
+        s.apply(Action::ToggleShadowMode);
+        assert_eq!(s.render_options().shadow_mode, ShadowMode::Compute);
         s.apply(Action::ToggleShadowMode);
         assert_eq!(s.render_options().shadow_mode, ShadowMode::Exact);
         s.apply(Action::ToggleEvaluator);

@@ -1,0 +1,452 @@
+// Stage 5, compute mode: the analytic CPU renderer's method (crates/cpu analytic.rs) as compute
+// passes, after the raster depth pre-pass. No stencil, no per-pixel lists, no atomic per
+// crossing:
+//   1. cs_bin_count: one thread per flip surface (shadow plane or front cap of an undrawn
+//      caster, all lights) finds the 16 × 16 screen tiles its footprint may cover and counts
+//      itself into each (one atomic per tile–surface pair);
+//   2. cs_scan: one workgroup turns the per-tile counts into list offsets;
+//   3. cs_bin_fill: the same footprint walk writes each surface's index into its tiles' lists;
+//   4. cs_shade: one workgroup per tile and one thread per pixel (all threads of a workgroup
+//      read the same list). Per light each thread intersects its primary ray with its tile's
+//      surfaces exactly (the watertight edge predicates of geometry::shadow::CameraFlip), keeps
+//      the crossings in front of the visible point P, sorts them, and walks the shadow count
+//      from the camera's exact count (computed on the CPU) out to P, collecting the lit
+//      intervals (count 0). Γ is integrated over each lit interval directly, so it is evaluated
+//      only between lit↔shadowed transitions, once per lit interval; the count at P decides
+//      the surface's shadow, so surface and volumetric shadows come from the same crossings.
+//      The pass also adds the ambient fog and writes the pixel's radiance once.
+// Compiled after the scatter prelude, gamma.wgsl, world.wgsl and passes.wgsl; the radiance
+// target's format replaces RADIANCE_FORMAT.
+
+const TILE: u32 = 16u;
+// Crossings kept per pixel and light; more are counted in work[2] (the walk then misses some).
+const MAX_CROSSINGS: u32 = 64u;
+// Lit intervals of a walk: at most one per two crossings, plus one.
+const MAX_LIT: u32 = 33u;
+// Header of `work`: [0] tile–surface pairs, [1] pairs dropped (list capacity), [2] pixel-light
+// walks with more than MAX_CROSSINGS crossings, [3] walks whose count went below 0.
+const WORK_HEADER: u32 = 16u;
+// The walk's count point stands this fraction of |OP| in front of P (crates/cpu analytic's
+// count point, scaled to f32: P's distance and the crossings carry ~1e-7 relative rounding,
+// and grazing incidence multiplies it).
+const COUNT_BACKOFF: f32 = 1.0e-5;
+
+// Rust twin: `ComputeParams` in planes_compute.rs.
+struct ComputeParams {
+    // tiles across, tiles down, tiles per light (across × down), flip surfaces (all lights)
+    tiles: vec4<u32>,
+    // capacity of the tile lists (entries), per-pixel work counters wanted (0/1), lights, 0
+    lists: vec4<u32>,
+    // binning: clip half-slopes tan(fov/2)·aspect and tan(fov/2), grown by the guard band
+    // (x, y); the true ones (z, w)
+    clip: vec4<f32>,
+    // binning margin in pixels (x), 0, 0, 0
+    margin: vec4<f32>,
+}
+
+// Rust twin: `SurfaceGpu` in frame_data.rs.
+struct Surface {
+    // normal n, unnormalised (xyz), and n_dot (w): the crossing is at x = n_dot / (n·d)
+    n: vec4<f32>,
+    // edge vectors of the predicates e_k·d; e[0].w = 1 for a shadow plane's quad, 0 for a
+    // cap triangle
+    e: array<vec4<f32>, 3>,
+    // corners relative to O (X − w·O, w), in polygon order
+    polygon: array<vec4<f32>, 4>,
+    // light index, number of corners, 0, 0
+    info: vec4<u32>,
+}
+
+// The part of a surface the per-pixel test reads.
+struct SurfaceTest {
+    n: vec4<f32>,
+    e0: vec4<f32>,
+    e1: vec4<f32>,
+    e2: vec4<f32>,
+}
+
+@group(2) @binding(0) var<uniform> params: ComputeParams;
+@group(2) @binding(1) var<storage, read> surfaces: array<Surface>;
+// [0, M): per-tile counts (M = lights × tiles per light), then reused as fill cursors;
+// [M, 2M]: list offsets (exclusive scan; [2M] = total).
+@group(2) @binding(2) var<storage, read_write> bins: array<atomic<u32>>;
+@group(2) @binding(3) var<storage, read_write> entries: array<u32>;
+// WORK_HEADER counters, then per pixel (when params.lists.y = 1): surfaces tested, crossings
+// in front of P, Γ evaluations (sums over lights).
+@group(2) @binding(4) var<storage, read_write> work: array<atomic<u32>>;
+@group(2) @binding(5) var radiance: texture_storage_2d<RADIANCE_FORMAT, write>;
+
+// ---- binning --------------------------------------------------------------------------------
+
+struct Footprint {
+    // projected, clipped polygon in pixels (x right, y down)
+    points: array<vec2<f32>, 8>,
+    count: u32,
+    // the surface reaches the camera's position: it may cover every tile
+    everywhere: bool,
+}
+
+// The surface's corners in view coordinates (x right, y up, z forward), clipped to the view
+// frustum grown by the guard band (Sutherland–Hodgman on the four side planes, which also
+// keep z ≥ 0; exact through corners at infinity, since X − w·O is linear in the homogeneous
+// point), then projected to pixels. The side planes bound every kept corner, so the polygon
+// is finite; a corner at z = 0 is the camera itself.
+fn footprint(s: Surface) -> Footprint {
+    var out: Footprint;
+    out.count = 0u;
+    out.everywhere = false;
+    var poly: array<vec3<f32>, 8>;
+    var n = s.info.y;
+    let r = frame.right.xyz;
+    let u = frame.up.xyz;
+    let f = frame.forward.xyz;
+    for (var k = 0u; k < n; k++) {
+        let q = s.polygon[k].xyz;
+        poly[k] = vec3<f32>(dot(q, r), dot(q, u), dot(q, f));
+    }
+    let a = params.clip.x;
+    let b = params.clip.y;
+    for (var plane = 0u; plane < 4u; plane++) {
+        var clipped: array<vec3<f32>, 8>;
+        var m = 0u;
+        for (var k = 0u; k < n; k++) {
+            let p = poly[k];
+            let q = poly[(k + 1u) % n];
+            let dp = side_distance(p, plane, a, b);
+            let dq = side_distance(q, plane, a, b);
+            if dp >= 0.0 && m < 8u {
+                clipped[m] = p;
+                m++;
+            }
+            if (dp >= 0.0) != (dq >= 0.0) && m < 8u {
+                clipped[m] = p + (dp / (dp - dq)) * (q - p);
+                m++;
+            }
+        }
+        poly = clipped;
+        n = m;
+        if n == 0u {
+            return out;
+        }
+    }
+    let width = frame.up.w;
+    let height = frame.forward.w;
+    for (var k = 0u; k < n; k++) {
+        let p = poly[k];
+        if !(p.z > 0.0) {
+            out.everywhere = true;
+            return out;
+        }
+        let ndc = vec2<f32>(p.x / (p.z * params.clip.z), p.y / (p.z * params.clip.w));
+        out.points[k] = vec2<f32>((ndc.x + 1.0) * 0.5 * width, (1.0 - ndc.y) * 0.5 * height);
+    }
+    out.count = n;
+    return out;
+}
+
+// Signed distance (≥ 0 inside) of a view-space point from side plane `plane` of the frustum
+// with half-slopes a (x) and b (y).
+fn side_distance(p: vec3<f32>, plane: u32, a: f32, b: f32) -> f32 {
+    switch plane {
+        case 0u: { return a * p.z - p.x; }
+        case 1u: { return a * p.z + p.x; }
+        case 2u: { return b * p.z - p.y; }
+        default: { return b * p.z + p.y; }
+    }
+}
+
+// The x-extent (pixels) of the footprint's polygon within the band y0 ≤ y ≤ y1: its corners in
+// the band and its edges' crossings with the band's two lines. Empty: x > y.
+fn band_extent(fp: Footprint, y0: f32, y1: f32) -> vec2<f32> {
+    var lo = 1.0e30;
+    var hi = -1.0e30;
+    let n = fp.count;
+    for (var k = 0u; k < n; k++) {
+        let p = fp.points[k];
+        let q = fp.points[(k + 1u) % n];
+        if p.y >= y0 && p.y <= y1 {
+            lo = min(lo, p.x);
+            hi = max(hi, p.x);
+        }
+        for (var side = 0u; side < 2u; side++) {
+            let y = select(y1, y0, side == 0u);
+            if (p.y - y) * (q.y - y) < 0.0 {
+                let x = p.x + (y - p.y) / (q.y - p.y) * (q.x - p.x);
+                lo = min(lo, x);
+                hi = max(hi, x);
+            }
+        }
+    }
+    return vec2<f32>(lo, hi);
+}
+
+// Counts (fill = false) or lists (fill = true) surface `index` in every tile its footprint,
+// grown by the margin, may cover: conservative (a tile may list a surface that misses it, never
+// miss one that a pixel ray of it crosses). The same arithmetic runs in both passes, so the
+// fill writes exactly the entries the count made room for.
+fn bin_surface(index: u32, fill: bool) {
+    let s = surfaces[index];
+    let fp = footprint(s);
+    if fp.count == 0u && !fp.everywhere {
+        return;
+    }
+    let tx_n = params.tiles.x;
+    let ty_n = params.tiles.y;
+    let base = s.info.x * params.tiles.z;
+    let margin = params.margin.x;
+    let tile = f32(TILE);
+    var ty0 = 0u;
+    var ty1 = ty_n - 1u;
+    if !fp.everywhere {
+        var ylo = 1.0e30;
+        var yhi = -1.0e30;
+        for (var k = 0u; k < fp.count; k++) {
+            ylo = min(ylo, fp.points[k].y);
+            yhi = max(yhi, fp.points[k].y);
+        }
+        let a = floor((ylo - margin) / tile);
+        let b = floor((yhi + margin) / tile);
+        if b < 0.0 || a > f32(ty_n - 1u) {
+            return;
+        }
+        ty0 = u32(max(a, 0.0));
+        ty1 = u32(min(b, f32(ty_n - 1u)));
+    }
+    for (var ty = ty0; ty <= ty1; ty++) {
+        var tx0 = 0u;
+        var tx1 = tx_n - 1u;
+        if !fp.everywhere {
+            let ext = band_extent(fp, f32(ty) * tile - margin, f32(ty + 1u) * tile + margin);
+            if ext.x > ext.y {
+                continue;
+            }
+            let a = floor((ext.x - margin) / tile);
+            let b = floor((ext.y + margin) / tile);
+            if b < 0.0 || a > f32(tx_n - 1u) {
+                continue;
+            }
+            tx0 = u32(max(a, 0.0));
+            tx1 = u32(min(b, f32(tx_n - 1u)));
+        }
+        for (var tx = tx0; tx <= tx1; tx++) {
+            let slot = base + ty * tx_n + tx;
+            if fill {
+                let m = params.tiles.z * params.lists.z;
+                let k = atomicLoad(&bins[m + slot]) + atomicAdd(&bins[slot], 1u);
+                if k < params.lists.x {
+                    entries[k] = index;
+                } else {
+                    atomicAdd(&work[1], 1u);
+                }
+            } else {
+                atomicAdd(&bins[slot], 1u);
+            }
+        }
+    }
+}
+
+@compute @workgroup_size(64)
+fn cs_bin_count(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x < params.tiles.w {
+        bin_surface(id.x, false);
+    }
+}
+
+@compute @workgroup_size(64)
+fn cs_bin_fill(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x < params.tiles.w {
+        bin_surface(id.x, true);
+    }
+}
+
+var<workgroup> partial: array<u32, 256>;
+
+// Exclusive prefix sum of the M per-tile counts into bins[M..2M], the total into bins[2M] and
+// work[0]; the counts are reset to 0 for the fill's cursors. One workgroup: each thread sums a
+// contiguous chunk, the 256 chunk sums are scanned in workgroup memory, then each chunk is
+// written.
+@compute @workgroup_size(256)
+fn cs_scan(@builtin(local_invocation_index) lid: u32) {
+    let m = params.tiles.z * params.lists.z;
+    let chunk = (m + 255u) / 256u;
+    let start = min(lid * chunk, m);
+    let end = min(start + chunk, m);
+    var sum = 0u;
+    for (var i = start; i < end; i++) {
+        sum += atomicLoad(&bins[i]);
+    }
+    partial[lid] = sum;
+    workgroupBarrier();
+    for (var step = 1u; step < 256u; step = step << 1u) {
+        var v = partial[lid];
+        if lid >= step {
+            v += partial[lid - step];
+        }
+        workgroupBarrier();
+        partial[lid] = v;
+        workgroupBarrier();
+    }
+    var offset = partial[lid] - sum;
+    for (var i = start; i < end; i++) {
+        let c = atomicLoad(&bins[i]);
+        atomicStore(&bins[m + i], offset);
+        atomicStore(&bins[i], 0u);
+        offset += c;
+    }
+    if lid == 255u {
+        atomicStore(&bins[2u * m], partial[255]);
+        atomicStore(&work[0], partial[255]);
+    }
+}
+
+// ---- per pixel ------------------------------------------------------------------------------
+
+// The signed crossing distance of the ray O + x·d with surface `s`: +x where it enters shadow
+// (walking away from the camera), −x where it leaves, 0 for none (x > 0 for a crossing).
+// geometry::shadow::CameraFlip::crossing in f32.
+fn crossing(s: SurfaceTest, d: vec3<f32>) -> f32 {
+    let nd = dot(s.n.xyz, d);
+    if nd == 0.0 {
+        return 0.0;
+    }
+    let sigma = sign(nd);
+    let a = sigma * dot(s.e0.xyz, d);
+    let b = sigma * dot(s.e1.xyz, d);
+    var inside: bool;
+    if s.e0.w > 0.5 {
+        inside = a > 0.0 && b >= 0.0 && sigma * (nd + dot(s.e2.xyz, d)) <= 0.0;
+    } else {
+        inside = a >= 0.0 && b >= 0.0 && sigma * dot(s.e2.xyz, d) >= 0.0;
+    }
+    let x = s.n.w / nd;
+    if !inside || !(x > 0.0) || x > 3.0e38 {
+        return 0.0;
+    }
+    return select(x, -x, nd > 0.0);
+}
+
+@compute @workgroup_size(16, 16)
+fn cs_shade(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+) {
+    let width = u32(frame.up.w);
+    let height = u32(frame.forward.w);
+    let inside = gid.x < width && gid.y < height;
+    let texel = vec2<i32>(min(gid.xy, vec2<u32>(width - 1u, height - 1u)));
+    let pixel = vec2<f32>(texel) + vec2<f32>(0.5);
+    let o = camera_pos();
+    let gp = textureLoad(gbuffer_position, texel, 0);
+    let dir = primary_dir(pixel);
+    var fog_end = gp.w;
+    if gp.w < 0.0 {
+        fog_end = INFINITE_LENGTH;
+    }
+    var total = ambient_fog(view_pieces(o, dir, fog_end));
+    let tile = wid.y * params.tiles.x + wid.x;
+    let m = params.tiles.z * params.lists.z;
+    var tested = 0u;
+    var found_total = 0u;
+    var gammas = 0u;
+    for (var li = 0u; li < frame.counts.x; li++) {
+        let light = lights[li];
+        let s = view_sample(pixel, light);
+        var x_count = s.x_end;
+        if !s.background {
+            x_count = s.x_end * (1.0 - COUNT_BACKOFF);
+        }
+        let slot = li * params.tiles.z + tile;
+        let cap = params.lists.x;
+        let first = min(atomicLoad(&bins[m + slot]), cap);
+        let last = min(atomicLoad(&bins[m + slot + 1u]), cap);
+        let range = vec2<u32>(first, last);
+        // Crossings in front of the count point, signed (+x entering shadow, −x leaving).
+        var xs: array<f32, MAX_CROSSINGS>;
+        var n = 0u;
+        var found = 0u;
+        if inside {
+            for (var k = first; k < last; k++) {
+                // Only the test's four vectors (a whole-struct load would read the polygon too).
+                let i = entries[k];
+                let e = surfaces[i].e;
+                let x = crossing(SurfaceTest(surfaces[i].n, e[0], e[1], e[2]), s.dir);
+                if x != 0.0 && abs(x) < x_count {
+                    found++;
+                    if n < MAX_CROSSINGS {
+                        xs[n] = x;
+                        n++;
+                    }
+                }
+            }
+        }
+        tested += range.y - range.x;
+        found_total += found;
+        if inside {
+            if found > MAX_CROSSINGS {
+                atomicAdd(&work[2], 1u);
+            }
+            // Insertion sort by distance.
+            for (var i = 1u; i < n; i++) {
+                let v = xs[i];
+                var j = i;
+                while j > 0u && abs(xs[j - 1u]) > abs(v) {
+                    xs[j] = xs[j - 1u];
+                    j--;
+                }
+                xs[j] = v;
+            }
+            // Walk from the camera's count to P, collecting the lit intervals (count 0);
+            // the count at P decides the surface's shadow.
+            var lit_a: array<f32, MAX_LIT>;
+            var lit_b: array<f32, MAX_LIT>;
+            var lit = 0u;
+            var count = i32(light.shadow.x);
+            var start = 0.0;
+            var negative = false;
+            for (var k = 0u; k < n; k++) {
+                let x = abs(xs[k]);
+                let before = count;
+                count += select(-1, 1, xs[k] > 0.0);
+                if count < 0 {
+                    negative = true;
+                    count = 0;
+                }
+                if before == 0 && count > 0 && lit < MAX_LIT {
+                    lit_a[lit] = start;
+                    lit_b[lit] = x;
+                    lit++;
+                } else if before > 0 && count == 0 {
+                    start = x;
+                }
+            }
+            if count == 0 && lit < MAX_LIT {
+                lit_a[lit] = start;
+                lit_b[lit] = s.x_end;
+                lit++;
+            }
+            // Γ over each lit interval, integrated directly (crates/cpu's default): one
+            // evaluation per interval, at one call site (the driver inlines each), in a loop
+            // of its own so that the pixels of a SIMD group evaluate together.
+            let pieces = view_pieces(o, s.dir, s.x_end);
+            for (var j = 0u; j < lit; j++) {
+                total += inscatter_between(pieces, lit_a[j], lit_b[j], o, s.dir, light, true);
+            }
+            gammas += lit;
+            if negative {
+                atomicAdd(&work[3], 1u);
+            }
+            if count == 0 && !s.background {
+                total += surface_light(light, s);
+            }
+        }
+    }
+    if inside {
+        textureStore(radiance, texel, vec4<f32>(total, 1.0));
+        if params.lists.y == 1u {
+            let p = WORK_HEADER + 3u * (u32(texel.y) * width + u32(texel.x));
+            atomicStore(&work[p], tested);
+            atomicStore(&work[p + 1u], found_total);
+            atomicStore(&work[p + 2u], gammas);
+        }
+    }
+}

@@ -1,0 +1,236 @@
+//! The compute mode beyond image agreement (tests/scenes.rs and tests/special_cases.rs hold it
+//! to the CPU renderer): what its passes use, its work counters, and its walks along rays that
+//! pass exactly through lines shared by neighbouring shadow planes.
+//!
+//! Runs on lavapipe in CI; skips with a message only when there is no adapter and `CI` is unset.
+
+mod common;
+
+use gpu::{RenderOptions, Renderer, ShadowMode};
+
+fn options(mode: ShadowMode, work: bool) -> RenderOptions {
+    RenderOptions {
+        shadow_mode: mode,
+        work,
+        ..RenderOptions::default()
+    }
+}
+
+#[test]
+fn compute_mode_uses_no_stencil_and_no_per_pixel_lists() {
+    let Some(context) = gpu::test_context() else {
+        return;
+    };
+    let mut renderer = Renderer::new(&context);
+    let frame = scene::builtin::load("sphere-spot").unwrap().frame(0.0);
+    let list = |r: &gpu::PassRecord| r.resources.iter().any(|n| n.contains("crossing-list"));
+    // The record is made where the passes are encoded: the exact mode's shows its stencil
+    // volumes and crossing lists, so the check below could see them.
+    let (_, exact) = common::gpu_image(
+        &context,
+        &mut renderer,
+        &frame,
+        64,
+        48,
+        &options(ShadowMode::Exact, false),
+    );
+    assert!(exact.passes.iter().any(|p| p.stencil));
+    assert!(exact.passes.iter().any(list));
+    let (_, stats) = common::gpu_image(
+        &context,
+        &mut renderer,
+        &frame,
+        64,
+        48,
+        &options(ShadowMode::Compute, false),
+    );
+    let labels: Vec<&str> = stats.passes.iter().map(|p| p.label).collect();
+    assert_eq!(
+        labels,
+        [
+            "depth pre-pass",
+            "compute: bin flip surfaces",
+            "compute: shade"
+        ],
+        "{:#?}",
+        stats.passes
+    );
+    for p in &stats.passes {
+        assert!(!p.stencil, "{} uses the stencil", p.label);
+        assert!(!list(p), "{} binds a crossing list", p.label);
+        assert!(
+            p.resources.iter().all(|r| !r.contains("stencil")),
+            "{}: {:?}",
+            p.label,
+            p.resources
+        );
+    }
+    // Everything after the depth pre-pass is compute.
+    assert!(stats.passes[1..].iter().all(|p| p.compute && !p.depth));
+}
+
+/// One quad (an open two-triangle mesh, facing up) under a point light, seen through a 4 × 4
+/// image at 2° field of view by a camera level with the middle of its shadow volume: every
+/// pixel's ray enters the volume through the plane of the quad's near edge and leaves through
+/// the far edge's plane, and misses the two side planes and everything else.
+fn quad_frame(dir: &std::path::Path) -> scene::Frame {
+    let obj = dir.join("quad.obj");
+    // Counter-clockwise seen from +y: the quad faces the light above it.
+    std::fs::write(
+        &obj,
+        "v -3 0 -3\nv 3 0 -3\nv 3 0 3\nv -3 0 3\nf 1 3 2\nf 1 4 3\n",
+    )
+    .unwrap();
+    let toml = format!(
+        r#"
+[camera]
+position = [0.0, 2.0, 30.0]
+look_at = [0.0, 2.0, 0.0]
+fov_y = 2.0
+resolution = [4, 4]
+
+[medium]
+kt = [0.05, 0.05, 0.05]
+albedo = [1.0, 1.0, 1.0]
+phase = "isotropic"
+
+[[lights]]
+name = "lamp"
+position = [0.0, 10.0, 0.0]
+intensity = [50.0, 50.0, 50.0]
+
+[[objects]]
+name = "quad"
+mesh = "{}"
+translation = [0.0, 5.0, 0.0]
+"#,
+        obj.display()
+    );
+    scene::Scene::from_toml_str(&toml, "quad.toml")
+        .expect("quad scene parses")
+        .frame(0.0)
+}
+
+#[test]
+fn work_counters_match_a_hand_count_and_repeat() {
+    let Some(context) = gpu::test_context() else {
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("crepuscular-quad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let frame = quad_frame(&dir);
+    let mut renderer = Renderer::new(&context);
+    let run = |renderer: &mut Renderer| {
+        let (_, stats) = renderer
+            .render(&context, &frame, 4, 4, &options(ShadowMode::Compute, true))
+            .expect("render");
+        stats.work.expect("work counters were asked for")
+    };
+    let work = run(&mut renderer);
+    // By hand: the quad's four boundary edges face the light, so four shadow planes. The 4 × 4
+    // image is one 16-pixel tile; the near- and far-edge planes cross it, the side planes lie
+    // outside the view frustum (x ≥ 3 where the frustum, guard band included, reaches |x| <
+    // 1.7), so 2 tile-plane pairs and 2 planes tested per pixel. Every ray crosses both: 2
+    // crossings, and 2 lit intervals (camera → near plane, far plane → the background's far
+    // end), so 2 Γ evaluations per pixel.
+    let exact = |v: u32| gpu::Distribution {
+        mean: f64::from(v),
+        p99: v,
+        max: v,
+    };
+    assert_eq!(work.flip_surfaces, 4);
+    assert_eq!(work.tile_pairs, Some(2));
+    assert_eq!(work.tested_per_pixel, Some(exact(2)));
+    assert_eq!(work.crossings_per_pixel, Some(exact(2)));
+    assert_eq!(work.gamma_per_pixel, exact(2));
+    assert_eq!(work.overflowed_pixels, Some(0));
+    // The same frame counts the same work, here and on a built-in scene with thousands of
+    // planes, after other frames in between.
+    assert_eq!(run(&mut renderer), work);
+    let pens = scene::builtin::load("two-pens").unwrap().frame(0.25);
+    let count = |renderer: &mut Renderer| {
+        let (_, stats) = renderer
+            .render(&context, &pens, 64, 48, &options(ShadowMode::Compute, true))
+            .expect("render");
+        stats.work.expect("work counters")
+    };
+    let first = count(&mut renderer);
+    let _ = run(&mut renderer);
+    assert_eq!(count(&mut renderer), first);
+    assert!(first.tile_pairs.unwrap() > 1000, "{first:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn rays_through_shared_plane_edges_are_counted_once() {
+    // An axis-aligned box on the view axis, the light on the axis too, seen head-on from
+    // inside the box's shadow volume through a square image. The box's light-facing face is
+    // its front, so its four shadow planes meet on the lines from the light through the
+    // face's corners; those lines lie in the planes x = ±y through the camera, which hold the
+    // pixel rays of the image's diagonals. Every diagonal ray that misses the box therefore
+    // leaves the volume through a corner line (within f32 rounding). Counted twice, the walk
+    // goes below 0; not at all, the rest of the ray and the wall behind stay dark.
+    let Some(context) = gpu::test_context() else {
+        return;
+    };
+    let toml = r#"
+[camera]
+position = [0.0, 0.0, -12.0]
+look_at = [0.0, 0.0, 0.0]
+fov_y = 36.0
+
+[medium]
+kt = [0.08, 0.08, 0.08]
+albedo = [1.0, 1.0, 1.0]
+phase = "isotropic"
+
+[[lights]]
+name = "lamp"
+position = [0.0, 0.0, 6.0]
+intensity = [80.0, 80.0, 80.0]
+
+[[objects]]
+name = "box"
+box = { size = [2.0, 2.0, 2.0] }
+
+[[objects]]
+name = "wall"
+box = { size = [60.0, 60.0, 0.2] }
+translation = [0.0, 0.0, 12.0]
+"#;
+    let frame = scene::Scene::from_toml_str(toml, "head-on.toml")
+        .unwrap()
+        .frame(0.0);
+    let world = cpu::World::new(&frame);
+    assert_eq!(world.shadow_count(0, frame.camera.position()), 1);
+    let (w, h) = (128, 128);
+    let expected = common::cpu_image(&frame, w, h);
+    let mut renderer = Renderer::new(&context);
+    let (actual, stats) = common::gpu_image(
+        &context,
+        &mut renderer,
+        &frame,
+        w,
+        h,
+        &options(ShadowMode::Compute, false),
+    );
+    assert_eq!(stats.inconsistent_walks, 0);
+    assert_eq!(stats.pixel_overflow, 0);
+    let e = common::relative_rmse("head-on-boxes-compute", &actual, &expected, 0.01);
+    eprintln!("head-on boxes: compute against cpu relative RMSE {e:.2e}");
+    assert!(e <= 0.01, "{e}");
+    // Pixel by pixel on the diagonals: a crossing counted twice or dropped turns a lit ray
+    // dark or a dark one lit, far more than f32 rounding (bound 2% of the pixel's value, or
+    // 1e-4 of the image's brightest where the value is small).
+    let peak = expected.rgb.iter().map(|p| p[0]).fold(0.0f32, f32::max);
+    for i in 0..w as usize {
+        for j in [i, w as usize - 1 - i] {
+            let k = j * w as usize + i;
+            let (a, b) = (actual.rgb[k][0], expected.rgb[k][0]);
+            assert!(
+                (a - b).abs() <= 0.02 * b.abs() + 1e-4 * peak,
+                "pixel ({i}, {j}): gpu {a} cpu {b}"
+            );
+        }
+    }
+}

@@ -387,22 +387,39 @@ impl FrameRenderer {
                     say(
                         "pixel overflow",
                         format!(
-                            "{} pixels had more shadow-plane crossings than the resolve holds",
-                            stats.pixel_overflow
+                            "{} pixels had more shadow-plane crossings than the {} holds",
+                            stats.pixel_overflow,
+                            if options.shadow_mode == gpu::ShadowMode::Compute {
+                                "walk (64)"
+                            } else {
+                                "resolve"
+                            }
+                        ),
+                    );
+                }
+                if stats.inconsistent_walks > 0 && options.shadow_mode == gpu::ShadowMode::Compute {
+                    say(
+                        "inconsistent walks",
+                        format!(
+                            "{} pixel-light walks had their shadow count go below 0 (their \
+                             crossings and start count disagree; the count was clamped)",
+                            stats.inconsistent_walks
                         ),
                     );
                 }
                 if *timings {
                     eprintln!(
                         "gpu ({}), {} mode: {:.1} ms for the frame ({:.1} ms before it to open \
-                         the device and create the pipelines), {} shadow planes, {}x{}",
+                         the device and create the pipelines), {} shadow planes, {}x{}, {} \
+                         inconsistent walks",
                         context.adapter_description(),
                         options.shadow_mode.name(),
                         t0.elapsed().as_secs_f64() * 1e3,
                         open_ms,
                         stats.shadow_planes,
                         w,
-                        h
+                        h,
+                        stats.inconsistent_walks
                     );
                     for s in &stats.stages {
                         eprintln!(

@@ -163,16 +163,34 @@ fn work_counters_match_a_hand_count_and_repeat() {
 
 #[test]
 fn rays_through_shared_plane_edges_are_counted_once() {
-    // An axis-aligned box on the view axis, the light on the axis too, seen head-on from
-    // inside the box's shadow volume through a square image. The box's light-facing face is
-    // its front, so its four shadow planes meet on the lines from the light through the
-    // face's corners; those lines lie in the planes x = ±y through the camera, which hold the
-    // pixel rays of the image's diagonals. Every diagonal ray that misses the box therefore
-    // leaves the volume through a corner line (within f32 rounding). Counted twice, the walk
-    // goes below 0; not at all, the rest of the ray and the wall behind stay dark.
+    // An axis-aligned box on the view axis, the light on the axis beyond it, seen head-on
+    // through a square image of even size by a camera inside the box's shadow volume (count
+    // 1). The box's light-facing face is its front, so its four shadow planes meet on the
+    // lines from the light through the face's corners; those lines lie in the planes x = ±y
+    // through the camera, which hold the pixel rays of the image's diagonals (their x and y
+    // components are equal in f32 too, so an edge predicate of a corner line is exactly 0
+    // there). Every diagonal ray that passes the box leaves the volume through a corner line:
+    // counted by both planes that meet there, the walk goes below 0 (caught by the counter);
+    // by neither, the backdrop behind the light stays dark.
+    //
+    // The box's front face is a fan of four triangles about an off-centre vertex, so that no
+    // triangle edge lies along a diagonal or the view axis: with the usual two-triangle face
+    // the exact counts of crossed light-facing triangles (the camera's, and the CPU oracle's at
+    // its end points) would meet that shared edge and count it twice.
     let Some(context) = gpu::test_context() else {
         return;
     };
+    let dir = std::env::temp_dir().join(format!("crepuscular-head-on-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("box.obj");
+    std::fs::write(
+        &obj,
+        "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n\
+         v 0.3 -0.1 1\n\
+         f 9 5 6\nf 9 6 7\nf 9 7 8\nf 9 8 5\nf 1 4 3\nf 1 3 2\nf 2 3 7\nf 2 7 6\n\
+         f 1 5 8\nf 1 8 4\nf 4 8 7\nf 4 7 3\nf 1 2 6\nf 1 6 5\n",
+    )
+    .unwrap();
     let toml = r#"
 [camera]
 position = [0.0, 0.0, -12.0]
@@ -191,14 +209,15 @@ intensity = [80.0, 80.0, 80.0]
 
 [[objects]]
 name = "box"
-box = { size = [2.0, 2.0, 2.0] }
+mesh = "BOX"
 
 [[objects]]
 name = "wall"
 box = { size = [60.0, 60.0, 0.2] }
 translation = [0.0, 0.0, 12.0]
 "#;
-    let frame = scene::Scene::from_toml_str(toml, "head-on.toml")
+    let toml = toml.replace("BOX", &obj.display().to_string());
+    let frame = scene::Scene::from_toml_str(&toml, "head-on.toml")
         .unwrap()
         .frame(0.0);
     let world = cpu::World::new(&frame);
@@ -233,4 +252,5 @@ translation = [0.0, 0.0, 12.0]
             );
         }
     }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -57,7 +57,8 @@ pub struct FrameUniform {
     /// Lights, media slots used, has_global, evaluator (Gauss–Legendre nodes 8 or 16, or 4
     /// for Taylor-4).
     pub counts: [u32; 4],
-    /// Node-pool capacity, max crossings per pixel, unused, unused.
+    /// Node-pool capacity, max crossings per pixel, exact-mode work counters wanted (0/1),
+    /// unused.
     pub lists: [u32; 4],
 }
 

@@ -28,8 +28,10 @@ const MAX_LIT: u32 = 33u;
 const WORK_HEADER: u32 = 16u;
 // The walk's count point stands this fraction of |OP| in front of P (crates/cpu analytic's
 // count point, scaled to f32: P's distance and the crossings carry ~1e-7 relative rounding,
-// and grazing incidence multiplies it).
-const COUNT_BACKOFF: f32 = 1.0e-5;
+// and grazing incidence multiplies it). Measured on complex at 256 × 192 against the CPU
+// renderer: 1e-5 dropped a real crossing just in front of one pixel's P (relative RMSE 2.1e-3,
+// 76% of it that pixel), 2e-6 gives 1.0e-3, as the exact mode.
+const COUNT_BACKOFF: f32 = 2.0e-6;
 
 // Rust twin: `ComputeParams` in planes_compute.rs.
 struct ComputeParams {

@@ -22,6 +22,13 @@ const MAX_PIXEL_CROSSINGS: u32 = 64u;
 // same strict depth comparison): the walk then starts from a count consistent with its list.
 @group(2) @binding(3) var stencil: texture_2d<u32>;
 @group(2) @binding(4) var scene_depth: texture_depth_2d;
+// Work counters (frame.lists.z = 1): per pixel, summed over lights, the flip-surface fragments
+// rasterized, the crossing-list length resolved and the Γ evaluations of stages 4 and 5.
+@group(2) @binding(5) var<storage, read_write> pixel_work: array<atomic<u32>>;
+
+fn work_index(texel: vec2<i32>) -> u32 {
+    return 3u * (u32(texel.y) * u32(frame.up.w) + u32(texel.x));
+}
 
 struct FlipVertex {
     // homogeneous world position (w = 0 at infinity)
@@ -47,6 +54,9 @@ fn vs_flip(v: FlipVertex) -> FlipVarying {
 fn fs_append(in: FlipVarying) {
     let pixel = in.clip.xy;
     let texel = vec2<i32>(pixel);
+    if frame.lists.z == 1u {
+        atomicAdd(&pixel_work[work_index(texel)], 1u);
+    }
     let o = camera_pos();
     let dir = primary_dir(pixel);
     let n = in.plane.xyz;
@@ -91,7 +101,8 @@ fn fs_resolve(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
     let texel = vec2<i32>(pixel.xy);
     let width = u32(frame.up.w);
     var cursor = atomicLoad(&heads[u32(texel.y) * width + u32(texel.x)]);
-    if cursor == 0u {
+    let counting = frame.lists.z == 1u;
+    if cursor == 0u && !counting {
         discard;
     }
     var ts: array<f32, 64>;
@@ -140,6 +151,8 @@ fn fs_resolve(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
     }
     var sum = vec3<f32>(0.0);
     var negative = false;
+    // Stage 4 evaluated Γ(O → P) where the stencil is 0.
+    var gammas = select(0u, 1u, textureLoad(stencil, texel, 0).r == 0u);
     var k = count;
     while k > 0u {
         k--;
@@ -158,11 +171,17 @@ fn fs_resolve(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
         }
         if sign != 0.0 {
             sum += sign * inscatter_upto(pieces, ts[k], o, s.dir, light);
+            gammas++;
         }
         after = before;
     }
     if negative {
         atomicAdd(&counters[3], 1u);
+    }
+    if counting {
+        let w = work_index(texel);
+        atomicAdd(&pixel_work[w + 1u], count);
+        atomicAdd(&pixel_work[w + 2u], gammas);
     }
     return vec4<f32>(sum, 0.0);
 }

@@ -389,6 +389,8 @@ struct Targets {
     heads: wgpu::Buffer,
     _nodes: wgpu::Buffer,
     counters: wgpu::Buffer,
+    /// Exact mode's work counters, 3 words per pixel ([`RenderOptions::work`]).
+    pixel_work: wgpu::Buffer,
     capacity: u32,
     gbuffer_group: wgpu::BindGroup,
     append_group: wgpu::BindGroup,
@@ -598,6 +600,7 @@ impl Renderer {
                 storage_entry(1, false),
                 storage_entry(2, false),
                 texture_entry(4, wgpu::TextureSampleType::Depth),
+                storage_entry(5, false),
             ],
         });
         let resolve_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -607,6 +610,7 @@ impl Renderer {
                 storage_entry(1, false),
                 storage_entry(2, false),
                 texture_entry(3, wgpu::TextureSampleType::Uint),
+                storage_entry(5, false),
             ],
         });
         let depth_format = if device
@@ -968,6 +972,14 @@ impl Renderer {
                 | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
+        let pixel_work = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("exact-mode work counters"),
+            size: (pixels * 12).max(16),
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
         let gp_view = gbuffer_position.create_view(&Default::default());
         let gn_view = gbuffer_normal.create_view(&Default::default());
         let gbuffer_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -996,6 +1008,10 @@ impl Renderer {
             wgpu::BindGroupEntry {
                 binding: 2,
                 resource: counters.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: pixel_work.as_entire_binding(),
             },
         ];
         let depth_only = depth_stencil.create_view(&wgpu::TextureViewDescriptor {
@@ -1036,6 +1052,7 @@ impl Renderer {
             heads,
             _nodes: nodes,
             counters,
+            pixel_work,
             capacity,
             gbuffer_group,
             append_group,
@@ -1150,6 +1167,23 @@ impl Renderer {
             stats.list_overflow = counters[1];
             stats.pixel_overflow = counters[2];
             stats.inconsistent_walks = counters[3];
+            if options.work && mode == ShadowMode::Exact {
+                let t = self.targets.as_ref().expect("targets exist");
+                let pixels = width as usize * height as usize;
+                let words = read_words(context, &t.pixel_work, 3 * pixels)?;
+                let of = |k: usize| crate::Distribution::of(words.chunks_exact(3).map(|p| p[k]));
+                stats.work = Some(crate::WorkCounters {
+                    mode,
+                    flip_surfaces,
+                    gamma_per_pixel: of(2),
+                    tile_pairs: None,
+                    tested_per_pixel: None,
+                    crossings_per_pixel: None,
+                    overflowed_pixels: None,
+                    fragments_per_pixel: Some(of(0)),
+                    resolve_list: Some(of(1)),
+                });
+            }
         }
         stats.pass_times = timestamps
             .iter()
@@ -1248,7 +1282,7 @@ impl Renderer {
         let device = &context.device;
         let t = self.targets.as_ref().expect("targets exist");
         let mut frame_uniform = g.frame;
-        frame_uniform.lists = [t.capacity, 64, 0, 0];
+        frame_uniform.lists = [t.capacity, 64, u32::from(collect_work), 0];
         self.buffers.upload(context, g, &frame_uniform);
         let buffers = &self.buffers;
         let world_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -1298,6 +1332,9 @@ impl Renderer {
             label: Some("frame encoder"),
         });
         encoder.clear_buffer(&t.counters, 0, None);
+        if collect_work && mode == ShadowMode::Exact {
+            encoder.clear_buffer(&t.pixel_work, 0, None);
+        }
         let mut timer = PassTimer::new(self.queries.as_ref().map(|q| &q.0));
         let mut log = Vec::new();
         let compute = mode == ShadowMode::Compute;
@@ -1521,7 +1558,8 @@ impl Renderer {
                             ],
                             ..PassRecord::render("exact: resolve", false, true)
                         });
-                        if flips.is_some() {
+                        // Counting work, every pixel's stage-4 Γ is counted here too.
+                        if flips.is_some() || collect_work {
                             pass.set_pipeline(&self.resolve);
                             pass.set_bind_group(0, &world_group, &offset);
                             pass.set_bind_group(1, &t.gbuffer_group, &[]);
@@ -1700,6 +1738,30 @@ impl<'a> PassTimer<'a> {
     fn used(&self) -> u32 {
         2 * self.stages.len() as u32
     }
+}
+
+/// The first `words` u32 of a storage buffer (`COPY_SRC`), after all submitted work.
+fn read_words(
+    context: &GpuContext,
+    buffer: &wgpu::Buffer,
+    words: usize,
+) -> Result<Vec<u32>, RenderError> {
+    let size = (words as u64 * 4).max(4);
+    let staging = context.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("work counter staging"),
+        size,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = context
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("work counter readback"),
+        });
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+    context.queue.submit([encoder.finish()]);
+    let bytes = read_buffer(context, &staging)?;
+    Ok(bytemuck::cast_slice::<u8, u32>(&bytes)[..words].to_vec())
 }
 
 /// Stage times of a frame: CPU stages 1–2, then the GPU passes summed per stage.

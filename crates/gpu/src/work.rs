@@ -52,7 +52,9 @@ pub struct WorkCounters {
     pub crossings_per_pixel: Option<Distribution>,
     /// Compute mode: pixel-light walks with more crossings than the 64 kept.
     pub overflowed_pixels: Option<u32>,
-    /// Exact and paper modes: shadow-plane fragments rasterized per pixel.
+    /// Exact mode: shadow-plane fragments rasterized per pixel. (Paper mode: not counted;
+    /// its fragments that fail the stencil test never reach a shader, so counting them would
+    /// take an occlusion query per plane. Its whole [`WorkCounters`] is not collected.)
     pub fragments_per_pixel: Option<Distribution>,
     /// Exact mode: crossing-list lengths the resolve sorted per pixel.
     pub resolve_list: Option<Distribution>,

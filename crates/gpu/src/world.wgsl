@@ -30,7 +30,8 @@ struct FrameParams {
     // number of lights, number of media slots used (global + bounded), has_global (0/1),
     // evaluator: Gauss–Legendre nodes (8 or 16), or 4 for the paper's Taylor-4
     counts: vec4<u32>,
-    // capacity of the crossing-list pool (nodes), max crossings per pixel, 0, 0
+    // capacity of the crossing-list pool (nodes), max crossings per pixel, exact mode's work
+    // counters wanted (0/1), 0
     lists: vec4<u32>,
 }
 

@@ -144,6 +144,18 @@ fn work_counters_match_a_hand_count_and_repeat() {
     assert_eq!(work.crossings_per_pixel, Some(exact(2)));
     assert_eq!(work.gamma_per_pixel, exact(2));
     assert_eq!(work.overflowed_pixels, Some(0));
+    // The exact mode on the same frame: each pixel is covered by one triangle of each of the
+    // two crossed planes (2 fragments, a list of 2), and evaluates Γ(O → P) in stage 4 (the
+    // background is lit at infinity) plus Γ at both transitions in the resolve: 3.
+    let (_, exact_stats) = renderer
+        .render(&context, &frame, 4, 4, &options(ShadowMode::Exact, true))
+        .expect("render");
+    let exact_work = exact_stats.work.expect("exact-mode work counters");
+    assert_eq!(exact_work.flip_surfaces, 4);
+    assert_eq!(exact_work.fragments_per_pixel, Some(exact(2)));
+    assert_eq!(exact_work.resolve_list, Some(exact(2)));
+    assert_eq!(exact_work.gamma_per_pixel, exact(3));
+    assert_eq!(exact_work.tile_pairs, None);
     // The same frame counts the same work, here and on a built-in scene with thousands of
     // planes, after other frames in between.
     assert_eq!(run(&mut renderer), work);

@@ -98,10 +98,10 @@ fn builtin_scenes_exact_mode_match_the_analytic_cpu_renderer() {
             mean(&expected)
         );
         if let Ok(which) = std::env::var("CREPUSCULAR_WORST") {
-            let actual = if which == "paper" {
-                &paper_image
-            } else {
-                &actual
+            let actual = match which.as_str() {
+                "paper" => &paper_image,
+                "compute" => &compute_image,
+                _ => &actual,
             };
             let mut errs: Vec<(f32, usize)> = actual
                 .rgb

@@ -87,6 +87,46 @@ fn a_device_with_default_features_draws_the_image_the_renderers_own_device_draws
 }
 
 #[test]
+fn the_compute_mode_runs_on_a_device_with_default_features() {
+    // What an engine's device (or a browser's WebGPU) gives: no FLOAT32_BLENDABLE, no
+    // timestamp queries, default limits. The compute mode writes each pixel once into an
+    // Rgba16Float storage texture.
+    let Some(own) = gpu::test_context() else {
+        return;
+    };
+    let plain = plain_device();
+    let frame = scene::builtin::load("sphere-spot").unwrap().frame(0.0);
+    let (w, h) = (128, 96);
+    let options = RenderOptions {
+        shadow_mode: gpu::ShadowMode::Compute,
+        ..RenderOptions::default()
+    };
+    let mut on_plain = Renderer::new(&plain);
+    let (image, stats) = on_plain.render(&plain, &frame, w, h, &options).unwrap();
+    assert_eq!(
+        on_plain.hdr_target().unwrap().format,
+        HdrFormat::Rgba16Float
+    );
+    assert!(stats.stages.iter().all(|s| s.clock == "cpu"), "{stats:?}");
+    assert_eq!(stats.inconsistent_walks, 0);
+    let (expected, _) = Renderer::new(&own)
+        .render(&own, &frame, w, h, &options)
+        .unwrap();
+    let a = cpu::Image::from_pixels(w as usize, h as usize, image).unwrap();
+    let b = cpu::Image::from_pixels(w as usize, h as usize, expected).unwrap();
+    let m = cpu::diff::compare(&a, &b).unwrap();
+    eprintln!("compute mode, default-feature device against the renderer's own: {m:?}");
+    // One f16 write per pixel: at most half an ulp, 2^-12 of the value; 2^-11 leaves room
+    // for the depth format (Depth24PlusStencil8 here), which moves no pixel on lavapipe.
+    assert!(
+        m.relative_rmse <= 2f64.powi(-11),
+        "relative RMSE {}",
+        m.relative_rmse
+    );
+    assert!(a.rgb.iter().any(|p| p[0] > 0.05), "the image is lit");
+}
+
+#[test]
 fn images_beyond_the_devices_limits_are_errors_not_panics() {
     if gpu::test_context().is_none() {
         return;

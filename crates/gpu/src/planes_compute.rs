@@ -358,22 +358,7 @@ impl ComputePass {
         let Some(work) = &self.work else {
             return Ok(ComputeCounters::default());
         };
-        let bytes = self.work_words * 4;
-        let staging = context.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("work counter staging"),
-            size: bytes,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let mut encoder = context
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("work counter readback"),
-            });
-        encoder.copy_buffer_to_buffer(work, 0, &staging, 0, bytes);
-        context.queue.submit([encoder.finish()]);
-        let data = crate::target::read_buffer(context, &staging)?;
-        let v: &[u32] = bytemuck::cast_slice(&data);
+        let v = crate::target::read_words(context, work, self.work_words as usize)?;
         let pixels = width as usize * height as usize;
         let per_pixel = (self.work_words > WORK_HEADER).then(|| {
             v[WORK_HEADER as usize..WORK_HEADER as usize + 3 * pixels]

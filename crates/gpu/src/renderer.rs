@@ -48,7 +48,7 @@ use crate::frame_data::{
 };
 use crate::gamma::GpuMethod;
 use crate::planes_compute::ComputePass;
-use crate::target::{BLEND_ADD, HdrFormat, HdrTarget, ReadbackError, read_buffer};
+use crate::target::{BLEND_ADD, HdrFormat, HdrTarget, ReadbackError, read_buffer, read_words};
 use crate::{GpuContext, gamma};
 
 /// How the shadow planes of stage 5 are rendered.
@@ -1251,21 +1251,7 @@ impl Renderer {
 
     fn read_counters(&self, context: &GpuContext) -> Result<[u32; 4], RenderError> {
         let t = self.targets.as_ref().expect("targets exist");
-        let staging = context.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("counter staging"),
-            size: 16,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let mut encoder = context
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("counter readback"),
-            });
-        encoder.copy_buffer_to_buffer(&t.counters, 0, &staging, 0, 16);
-        context.queue.submit([encoder.finish()]);
-        let bytes = read_buffer(context, &staging)?;
-        let v: &[u32] = bytemuck::cast_slice(&bytes);
+        let v = read_words(context, &t.counters, 4)?;
         Ok([v[0], v[1], v[2], v[3]])
     }
 
@@ -1738,30 +1724,6 @@ impl<'a> PassTimer<'a> {
     fn used(&self) -> u32 {
         2 * self.stages.len() as u32
     }
-}
-
-/// The first `words` u32 of a storage buffer (`COPY_SRC`), after all submitted work.
-fn read_words(
-    context: &GpuContext,
-    buffer: &wgpu::Buffer,
-    words: usize,
-) -> Result<Vec<u32>, RenderError> {
-    let size = (words as u64 * 4).max(4);
-    let staging = context.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("work counter staging"),
-        size,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut encoder = context
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("work counter readback"),
-        });
-    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
-    context.queue.submit([encoder.finish()]);
-    let bytes = read_buffer(context, &staging)?;
-    Ok(bytemuck::cast_slice::<u8, u32>(&bytes)[..words].to_vec())
 }
 
 /// Stage times of a frame: CPU stages 1–2, then the GPU passes summed per stage.

@@ -239,6 +239,31 @@ pub(crate) fn read_buffer_rows(
     read_buffer(context, &staging)
 }
 
+/// The first `words` u32 of a `COPY_SRC` buffer (counters a pass wrote), copied to a staging
+/// buffer after all submitted work.
+pub(crate) fn read_words(
+    context: &GpuContext,
+    buffer: &wgpu::Buffer,
+    words: usize,
+) -> Result<Vec<u32>, ReadbackError> {
+    let size = (words as u64 * 4).max(4);
+    let staging = context.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("counter staging"),
+        size,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = context
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("counter readback"),
+        });
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+    context.queue.submit([encoder.finish()]);
+    let bytes = read_buffer(context, &staging)?;
+    Ok(bytemuck::cast_slice::<u8, u32>(&bytes)[..words].to_vec())
+}
+
 /// Maps a `MAP_READ` buffer after all submitted work and returns its bytes.
 pub(crate) fn read_buffer(
     context: &GpuContext,

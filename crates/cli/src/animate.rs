@@ -140,7 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let frames = frame_count(args.frames, args.fps, scene.duration, &args.scene)?;
     let pattern = FramePattern::parse(&args.output, frames)?;
     let time_of = |i: usize| args.start + i as f64 / args.fps;
-    let (w, h) = image_size(args.settings.size, &scene.frame(args.start));
+    let (w, h) = image_size(args.settings.size, &scene.frame(args.start))?;
     let mut renderer = FrameRenderer::open(&args.settings)?;
     if !pattern.dir.as_os_str().is_empty() {
         std::fs::create_dir_all(&pattern.dir)

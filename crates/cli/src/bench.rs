@@ -400,7 +400,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut renderer = Renderer::new(&context);
     let mut reports = Vec::new();
     for name in &names {
-        let scene = scene::load(name).with_context(|| format!("cannot load scene '{name}'"))?;
+        let scene = scene::load_with(name, crate::limits())
+            .with_context(|| format!("cannot load scene '{name}'"))?;
         let config = BenchConfig {
             size: (w as u32, h as u32),
             frames: args.frames,

@@ -22,6 +22,23 @@ mod view;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Raise a resource budget, NAME=VALUE (repeatable; VALUE a number or 2^K): image-side,
+    /// pixels, mesh-triangles, scene-triangles, medium-faces, nodes, samples. Defaults and
+    /// reasons: docs/scene-format.md, "Ranges and budgets".
+    #[arg(long = "limit", global = true, value_name = "NAME=VALUE")]
+    limits: Vec<String>,
+    /// Let glTF files read buffers outside their own folder (absolute paths, file:// URIs,
+    /// `..` that leaves the folder). Off by default: a scene from elsewhere reads only its
+    /// own folder.
+    #[arg(long, global = true)]
+    allow_outside_paths: bool,
+}
+
+static LIMITS: std::sync::OnceLock<scene::Limits> = std::sync::OnceLock::new();
+
+/// The budgets of this run: the defaults, raised by `--limit` and `--allow-outside-paths`.
+pub fn limits() -> &'static scene::Limits {
+    LIMITS.get_or_init(scene::Limits::default)
 }
 
 #[derive(Subcommand)]
@@ -50,6 +67,17 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    let mut limits = scene::Limits {
+        allow_outside_paths: cli.allow_outside_paths,
+        ..scene::Limits::default()
+    };
+    for assignment in &cli.limits {
+        if let Err(e) = limits.set(assignment) {
+            eprintln!("error: --limit {e}");
+            return std::process::ExitCode::FAILURE;
+        }
+    }
+    LIMITS.set(limits).expect("the budgets are set once, first");
     let result = match cli.command {
         Command::Accuracy(args) => accuracy::run(args),
         Command::Inscatter(args) => inscatter::run(args),

@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 use cpu::{ReferenceOptions, ReferenceOutput, World};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -56,6 +56,9 @@ pub fn render_with_progress(
     if options.spp == 0 || options.spp > 1 << 20 {
         bail!("--spp {} must be between 1 and 1048576", options.spp);
     }
+    crate::limits()
+        .check_samples(options.spp.into(), (w * h) as u64)
+        .with_context(|| format!("reference {w}x{h} at {} spp", options.spp))?;
     let bar = ProgressBar::new(h as u64);
     bar.set_style(ProgressStyle::with_template(
         "{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} rows, ETA {eta}",
@@ -77,8 +80,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--target-noise {t} must be a positive number");
     }
     let (_, frame) = load_frame(&args.scene, args.time)?;
-    let (w, h) = image_size(args.size, &frame);
-    let world = World::new(&frame);
+    let (w, h) = image_size(args.size, &frame)?;
+    let world = World::try_new(&frame).map_err(anyhow::Error::msg)?;
     for note in &world.notes {
         eprintln!("note: {note}");
     }

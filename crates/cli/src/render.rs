@@ -145,15 +145,23 @@ pub fn load_frame(scene_arg: &str, time: f64) -> anyhow::Result<(scene::Scene, s
 
 /// Loads a scene by built-in name or path, saying which on failure.
 pub fn load_scene(scene_arg: &str) -> anyhow::Result<scene::Scene> {
-    scene::load(scene_arg).with_context(|| format!("cannot load scene '{scene_arg}'"))
+    scene::load_with(scene_arg, crate::limits())
+        .with_context(|| format!("cannot load scene '{scene_arg}'"))
 }
 
-/// The image size: `--size` or the scene camera's resolution.
-pub fn image_size(size: Option<(usize, usize)>, frame: &scene::Frame) -> (usize, usize) {
-    size.unwrap_or_else(|| {
+/// The image size: `--size` or the scene camera's resolution, within the image budget.
+pub fn image_size(
+    size: Option<(usize, usize)>,
+    frame: &scene::Frame,
+) -> anyhow::Result<(usize, usize)> {
+    let (w, h) = size.unwrap_or_else(|| {
         let [w, h] = frame.camera.resolution();
         (w as usize, h as usize)
-    })
+    });
+    crate::limits()
+        .check_image(w as u64, h as u64)
+        .with_context(|| format!("image size {w}x{h}"))?;
+    Ok((w, h))
 }
 
 /// Writes an image: PNG tone-mapped with `tm`, EXR linear.
@@ -362,6 +370,8 @@ impl FrameRenderer {
             printed,
             open_ms,
         } = self;
+        // A single frame's long CPU render shows a bar (a sequence has its own).
+        let show_progress = *verbose && bar.is_none();
         // Each note once, however many frames raise it.
         let mut say = |key: &str, note: String| {
             if printed.insert(key.to_string()) {
@@ -432,12 +442,28 @@ impl FrameRenderer {
             }
             Drawer::Cpu(options) => {
                 let t0 = Instant::now();
-                let world = World::new(frame);
+                let world = World::try_new(frame).map_err(anyhow::Error::msg)?;
                 let t1 = Instant::now();
                 for note in &world.notes {
                     say(note, note.clone());
                 }
-                let (image, stats) = cpu::analytic::render(&world, w, h, options);
+                // A long render shows its progress, as `reference` does (a 20000² frame once
+                // ran for minutes with no output at all). Frames of a sequence do not: animate
+                // has its own bar.
+                let (image, stats) = if show_progress && w * h >= 1 << 22 {
+                    let bar = indicatif::ProgressBar::new(h as u64);
+                    bar.set_style(indicatif::ProgressStyle::with_template(
+                        "{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} rows, ETA {eta}",
+                    )?);
+                    bar.set_message(format!("analytic {w}x{h}"));
+                    let out = cpu::analytic::render_with_progress(&world, w, h, options, &|n| {
+                        bar.set_position(n as u64)
+                    });
+                    bar.finish_and_clear();
+                    out
+                } else {
+                    cpu::analytic::render(&world, w, h, options)
+                };
                 let t2 = Instant::now();
                 if let Some(note) = stats.note() {
                     say(&note, note.clone());
@@ -458,7 +484,7 @@ impl FrameRenderer {
                 image
             }
             Drawer::Reference(options) => {
-                let world = World::new(frame);
+                let world = World::try_new(frame).map_err(anyhow::Error::msg)?;
                 // Before the render, which may take long.
                 for note in &world.notes {
                     say(note, note.clone());
@@ -484,7 +510,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     cpu::image::FileFormat::from_path(&args.output)?;
     args.settings.check()?;
     let (_, frame) = load_frame(&args.scene, args.time)?;
-    let (w, h) = image_size(args.settings.size, &frame);
+    let (w, h) = image_size(args.settings.size, &frame)?;
     let mut renderer = FrameRenderer::open(&args.settings)?;
     renderer.verbose = true;
     renderer.timings = args.timings;

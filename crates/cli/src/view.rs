@@ -115,8 +115,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.frames == Some(0) {
         bail!("--frames 0 renders nothing; give at least 1");
     }
-    let scene =
-        scene::load(&args.scene).with_context(|| format!("cannot load scene '{}'", args.scene))?;
+    let scene = scene::load_with(&args.scene, crate::limits())
+        .with_context(|| format!("cannot load scene '{}'", args.scene))?;
     for note in &scene.notes {
         eprintln!("note: {note}");
     }

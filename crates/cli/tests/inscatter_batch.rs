@@ -7,6 +7,10 @@ use std::process::{Command, Stdio};
 use scatter::{DVec3, Method, Phase, gamma};
 
 fn run_batch(input: &str, extra: &[&str]) -> Vec<serde_json::Value> {
+    run_batch_bytes(input.as_bytes(), extra)
+}
+
+fn run_batch_bytes(input: &[u8], extra: &[&str]) -> Vec<serde_json::Value> {
     let mut child = Command::new(env!("CARGO_BIN_EXE_crepuscular"))
         .arg("inscatter")
         .args(extra)
@@ -14,12 +18,7 @@ fn run_batch(input: &str, extra: &[&str]) -> Vec<serde_json::Value> {
         .stdout(Stdio::piped())
         .spawn()
         .expect("spawn crepuscular");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success(), "exit status {:?}", out.status);
     String::from_utf8(out.stdout)
@@ -87,6 +86,31 @@ fn batch_answers_every_line_and_reports_errors() {
         );
     }
     assert_eq!(answers[11]["value"].as_f64(), Some(0.0));
+}
+
+/// Issue 12: one line that is not UTF-8 used to end the batch, so the lines after it were
+/// never answered. It gets an error of its own, and every later line its answer.
+#[test]
+fn a_line_that_is_not_utf8_is_answered_and_the_batch_goes_on() {
+    let good = r#"{"o":[0,0,0],"p":[10,0,0],"light":[4,1.5,0],"intensity":2,"kt":0.3,"albedo":0.8,"phase":"isotropic","method":"gl16"}"#;
+    let mut input = Vec::new();
+    input.extend_from_slice(good.as_bytes());
+    input.extend_from_slice(b"\n{\"o\":[0,0,0],\"p\":\"\xff\xfe\"}\r\n");
+    input.extend_from_slice(good.as_bytes());
+    input.extend_from_slice(b"\r\n");
+    input.extend_from_slice(good.as_bytes());
+    let answers = run_batch_bytes(&input, &[]);
+    assert_eq!(answers.len(), 4, "{answers:?}");
+    let e = answers[1]["error"].as_str().expect("line 2 is an error");
+    assert!(e.contains("not UTF-8"), "{e}");
+    for i in [0, 2, 3] {
+        assert!(
+            answers[i]["value"].as_f64().is_some_and(|v| v > 0.0),
+            "line {}: {}",
+            i + 1,
+            answers[i]
+        );
+    }
 }
 
 #[test]

@@ -236,6 +236,19 @@ pub fn render(
     height: usize,
     options: &AnalyticOptions,
 ) -> (Image, AnalyticStats) {
+    render_with_progress(world, width, height, options, &|_| {})
+}
+
+/// [`render`], calling `progress(rows_done)` from the worker threads as rows finish (for a
+/// progress bar on long renders).
+pub fn render_with_progress(
+    world: &World,
+    width: usize,
+    height: usize,
+    options: &AnalyticOptions,
+    progress: &(dyn Fn(usize) + Sync),
+) -> (Image, AnalyticStats) {
+    let done = std::sync::atomic::AtomicUsize::new(0);
     let mut stats = AnalyticStats::default();
     if width == 0 || height == 0 {
         return (Image::new(width, height), stats);
@@ -282,6 +295,7 @@ pub fn render(
                     l.map(|v| v as f32)
                 })
                 .collect();
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
             (row, tally)
         })
         .collect();

@@ -195,12 +195,11 @@ impl Image {
                 height: self.height,
                 len: self.rgb.len(),
             })?;
-        ::image::DynamicImage::ImageRgb32F(buf)
-            .save_with_format(path, ::image::ImageFormat::OpenExr)
-            .map_err(|error| ImageError::Write {
-                path: path.to_path_buf(),
-                error,
-            })
+        encode_and_write(
+            path,
+            &::image::DynamicImage::ImageRgb32F(buf),
+            ::image::ImageFormat::OpenExr,
+        )
     }
 
     /// Maps every pixel through `f` (e.g. exposure, tone mapping and sRGB encoding) into 8-bit
@@ -224,16 +223,54 @@ pub fn write_png_srgb8(
             len: bytes.len() / 3,
         },
     )?;
-    buf.save_with_format(path, ::image::ImageFormat::Png)
-        .map_err(|error| ImageError::Write {
-            path: path.to_path_buf(),
-            error,
-        })
+    encode_and_write(
+        path,
+        &::image::DynamicImage::ImageRgb8(buf),
+        ::image::ImageFormat::Png,
+    )
+}
+
+/// Encodes in memory, then writes the whole file with one checked `write_all`. The image
+/// crate's `save_with_format` writes through a `BufWriter` that it drops without a flush, so a
+/// PNG under its 8 KiB buffer written to a full disk used to report success and leave an
+/// empty file (issue 12).
+fn encode_and_write(
+    path: &Path,
+    image: &::image::DynamicImage,
+    format: ::image::ImageFormat,
+) -> Result<(), ImageError> {
+    let write_err = |error| ImageError::Write {
+        path: path.to_path_buf(),
+        error,
+    };
+    let mut bytes = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut bytes), format)
+        .map_err(write_err)?;
+    let io = |e: std::io::Error| write_err(::image::ImageError::IoError(e));
+    let mut file = std::fs::File::create(path).map_err(io)?;
+    std::io::Write::write_all(&mut file, &bytes).map_err(io)?;
+    std::io::Write::flush(&mut file).map_err(io)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 12: a small PNG written to a full disk printed "wrote" and left a 0-byte file.
+    /// Linux's /dev/full fails every write with ENOSPC, as a full disk does.
+    #[test]
+    fn a_full_disk_is_an_error_for_small_png_and_exr() {
+        let full = Path::new("/dev/full");
+        if !full.exists() {
+            eprintln!("no /dev/full here; nothing to check");
+            return;
+        }
+        let e = write_png_srgb8(full, 2, 2, &[7u8; 12]).unwrap_err();
+        assert!(e.to_string().contains("/dev/full"), "{e}");
+        let image = Image::from_pixels(2, 1, vec![[0.5; 3]; 2]).unwrap();
+        assert!(image.write_exr(full).is_err());
+    }
 
     fn temp_dir(name: &str) -> PathBuf {
         let dir =

@@ -20,9 +20,10 @@ pub struct Triangles {
 }
 
 impl Triangles {
-    /// A BVH over every triangle of the meshes, each tagged with its owner. `None` when there
-    /// are no triangles or a mesh is malformed (the scene loader validates meshes).
-    pub fn new(meshes: &[(Arc<Mesh>, u32)]) -> Option<Triangles> {
+    /// A BVH over every triangle of the meshes, each tagged with its owner. `Ok(None)` when
+    /// there are no triangles; an error when the hierarchy cannot be built (a malformed mesh,
+    /// which the scene loader refuses, or a tree obvhs cannot traverse).
+    pub fn new(meshes: &[(Arc<Mesh>, u32)]) -> Result<Option<Triangles>, geometry::MeshDataError> {
         let mut mesh = Mesh::default();
         let mut blocks = Vec::new();
         for (m, owner) in meshes {
@@ -33,10 +34,10 @@ impl Triangles {
             mesh.append(m);
         }
         if mesh.triangles.is_empty() {
-            return None;
+            return Ok(None);
         }
-        let bvh = TriangleBvh::new(&mesh).ok()?;
-        Some(Triangles { bvh, mesh, blocks })
+        let bvh = TriangleBvh::new(&mesh)?;
+        Ok(Some(Triangles { bvh, mesh, blocks }))
     }
 
     /// The closest hit (t, triangle) with tmin ≤ t ≤ tmax of the ray `o + t·d`.

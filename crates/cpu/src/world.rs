@@ -82,7 +82,17 @@ pub struct World {
 
 impl World {
     /// Prepares a frame: builds the BVHs of drawn objects and of shadow casters.
+    ///
+    /// # Panics
+    /// When a BVH cannot be built (see [`World::try_new`], which returns the reason instead).
+    /// Scenes from the scene loader are within the scene-scale range, where this is only a
+    /// mesh whose tree obvhs cannot traverse (README, known limitations).
     pub fn new(frame: &Frame) -> World {
+        World::try_new(frame).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`World::new`], or why a BVH cannot be built for the frame's meshes.
+    pub fn try_new(frame: &Frame) -> Result<World, String> {
         let mut notes = Vec::new();
         let drawn: Vec<(Arc<geometry::Mesh>, u32)> = frame
             .objects
@@ -139,18 +149,23 @@ impl World {
                         })
                         .ok()
                 });
-                WorldLight {
+                Ok(WorldLight {
                     position: l.position,
                     intensity: l.intensity.to_array(),
                     soft_spot: l.spot.clone().filter(scene::FrameSpot::has_soft_edge),
-                    cone: cone_mesh
-                        .as_ref()
-                        .and_then(|m| Triangles::new(&[(Arc::clone(m), 0)])),
+                    cone: match cone_mesh.as_ref() {
+                        Some(m) => Triangles::new(&[(Arc::clone(m), 0)])
+                            .map_err(|e| format!("light '{}': spot cone: {e}", l.name))?,
+                        None => None,
+                    },
                     cone_caster,
-                }
+                })
             })
-            .collect();
-        World {
+            .collect::<Result<Vec<_>, String>>()?;
+        let visible = Triangles::new(&drawn).map_err(|e| format!("the drawn objects: {e}"))?;
+        let casters =
+            Triangles::new(&casters_owned).map_err(|e| format!("the shadow casters: {e}"))?;
+        Ok(World {
             camera: frame.camera.clone(),
             media: MediaField {
                 global: frame.medium.clone(),
@@ -164,12 +179,12 @@ impl World {
                     .collect(),
             },
             lights,
-            visible: Triangles::new(&drawn),
+            visible,
             materials,
-            casters: Triangles::new(&casters_owned),
+            casters,
             shadow_casters,
             notes,
-        }
+        })
     }
 
     /// The closest drawn surface hit by the ray `origin + t·dir` (|dir| = 1), t > 0.

@@ -157,13 +157,47 @@ impl TriangleBvh {
                 })
             })
             .collect();
+        // The obvhs boundary. obvhs 0.3.3 can fail on meshes that pass `Mesh::check`: its f32
+        // surface areas overflow for extents above ~1.8e19 (an index out of bounds in
+        // bvh2_to_cwbvh.rs; the scene-scale range keeps scenes far from it), and its PLOC
+        // builder makes trees deeper than its fixed 32-entry traversal stack for long thin
+        // slivers (a UV sphere of 16384 segments): debug builds assert (cwbvh/mod.rs:791),
+        // release builds would silently skip nodes (faststack.rs clamps the stack index) and
+        // miss hits. Both become an error here, never a panic or a wrong image.
         let mut build_time = std::time::Duration::ZERO;
-        let bvh = obvhs::cwbvh::builder::build_cwbvh(
-            &boxes,
-            obvhs::BvhBuildParams::medium_build(),
-            &mut build_time,
-        );
+        let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            obvhs::cwbvh::builder::build_cwbvh(
+                &boxes,
+                obvhs::BvhBuildParams::medium_build(),
+                &mut build_time,
+            )
+        }));
+        let bvh = built.map_err(|payload| MeshDataError::Bvh {
+            problem: format!(
+                "the obvhs BVH builder failed ({})",
+                payload
+                    .downcast_ref::<String>()
+                    .map(String::as_str)
+                    .or_else(|| payload.downcast_ref::<&str>().copied())
+                    .unwrap_or("a panic without a message")
+            ),
+        })?;
+        let depth = cwbvh_depth(&bvh);
+        if depth >= OBVHS_STACK_DEPTH {
+            return Err(MeshDataError::Bvh {
+                problem: format!(
+                    "the obvhs BVH builder made a tree {depth} levels deep for {} triangles; its traversal holds {OBVHS_STACK_DEPTH} (long thin triangles cause this: use fewer segments, or split the mesh)",
+                    corners.len()
+                ),
+            });
+        }
         Ok(TriangleBvh { bvh, corners })
+    }
+
+    /// Depth of the tree (the root at 0), which obvhs's traversal needs below
+    /// [`OBVHS_STACK_DEPTH`].
+    pub fn depth(&self) -> u32 {
+        cwbvh_depth(&self.bvh)
     }
 
     /// Number of triangles.
@@ -276,12 +310,50 @@ impl TriangleBvh {
     }
 }
 
+/// The fixed traversal stack of obvhs 0.3's CWBVH (`TRAVERSAL_STACK_SIZE`, cwbvh/mod.rs): a
+/// tree must be less deep than this for its traversal to visit every node.
+pub const OBVHS_STACK_DEPTH: u32 = 32;
+
+/// The depth of a CWBVH (the root at 0), as obvhs's own validation counts it.
+fn cwbvh_depth(bvh: &CwBvh) -> u32 {
+    let mut deepest = 0;
+    let mut stack = vec![(0usize, 0u32)];
+    while let Some((index, depth)) = stack.pop() {
+        let Some(node) = bvh.nodes.get(index) else {
+            continue;
+        };
+        deepest = deepest.max(depth);
+        for child in 0..8 {
+            if !node.is_child_empty(child) && !node.is_leaf(child) {
+                stack.push((node.child_node_index(child) as usize, depth + 1));
+            }
+        }
+    }
+    deepest
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
     fn assert_sync<T: Sync + Send>() {}
+
+    /// Issue 12: a UV sphere of 16384 segments made obvhs build a tree deeper than its
+    /// 32-entry traversal stack: debug builds panicked inside obvhs, release builds would
+    /// have missed hits. It is an error now, and ordinary meshes stay well below the limit.
+    #[test]
+    fn a_tree_too_deep_for_obvhs_is_an_error_not_a_panic() {
+        let ordinary = crate::primitives::uv_sphere(1.0, 64, 32).unwrap();
+        let depth = TriangleBvh::new(&ordinary).unwrap().depth();
+        assert!((2..OBVHS_STACK_DEPTH / 2).contains(&depth), "{depth}");
+        let slivers = crate::primitives::uv_sphere(1.0, 16384, 16).unwrap();
+        let Err(e) = TriangleBvh::new(&slivers) else {
+            panic!("a tree too deep for obvhs must be an error");
+        };
+        assert!(matches!(e, MeshDataError::Bvh { .. }), "{e}");
+        assert!(e.to_string().contains("obvhs"), "{e}");
+    }
 
     #[test]
     fn closest_and_any_hit_agree_with_brute_force() {

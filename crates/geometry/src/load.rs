@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
 
-use crate::mesh::{Mesh, MeshDataError};
+use crate::mesh::{MAX_COORDINATE, Mesh, MeshDataError};
 
 /// An error while loading a mesh file. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
@@ -88,6 +88,32 @@ pub enum MeshError {
         /// What is wrong.
         problem: String,
     },
+    /// The file asks for more than a budget of [`LoadOptions`] allows.
+    #[error("{}: {what} {asked} exceed the budget of {limit} (raise it with --limit {name}={asked})", .path.display())]
+    OverBudget {
+        /// The file.
+        path: PathBuf,
+        /// What is counted ("triangles in one mesh", "glTF nodes").
+        what: &'static str,
+        /// The budget's name as the CLI's `--limit` spells it.
+        name: &'static str,
+        /// What the file asks for.
+        asked: u64,
+        /// The budget.
+        limit: u64,
+    },
+    /// A glTF buffer URI that points outside the file's own folder tree.
+    #[error("{}: glTF buffer {buffer}: the URI `{uri}` {why}; only data: URIs and relative paths inside the glTF file's folder are read (pass --allow-outside-paths to read it anyway)", .path.display())]
+    OutsidePath {
+        /// The file.
+        path: PathBuf,
+        /// Index of the buffer.
+        buffer: usize,
+        /// The URI as written (cut to 200 characters).
+        uri: String,
+        /// Why it is refused.
+        why: &'static str,
+    },
     /// The loaded mesh has a bad index, a non-finite position, or no triangles.
     #[error("{}{}: {problem}", .path.display(), .part)]
     Data {
@@ -100,22 +126,78 @@ pub enum MeshError {
     },
 }
 
+/// What a loader may read and how much: the budgets the scene crate's `Limits` passes down.
+/// The default is the documented budget (`docs/scene-format.md`, "Ranges and budgets").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Most triangles of one mesh (an OBJ file, or one glTF primitive).
+    pub max_triangles: u64,
+    /// Most nodes of a glTF file.
+    pub max_nodes: u64,
+    /// Whether a glTF file may read buffers outside its own folder tree.
+    pub allow_outside_paths: bool,
+}
+
+impl Default for LoadOptions {
+    fn default() -> LoadOptions {
+        LoadOptions {
+            max_triangles: 1 << 22,
+            max_nodes: 1 << 16,
+            allow_outside_paths: false,
+        }
+    }
+}
+
 fn line_suffix(line: Option<usize>) -> String {
     line.map(|l| format!(":{l}")).unwrap_or_default()
 }
 
-/// Loads every object of a Wavefront OBJ file into one mesh (see the module doc).
+/// Loads every object of a Wavefront OBJ file into one mesh (see the module doc), within the
+/// default budgets.
 pub fn load_obj(path: &Path) -> Result<Mesh, MeshError> {
+    load_obj_with(path, &LoadOptions::default())
+}
+
+/// [`load_obj`] within the budgets of `options`.
+pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Mesh, MeshError> {
     let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
         path: path.to_owned(),
         source,
     })?;
-    load_obj_bytes(path, &bytes)
+    load_obj_bytes_with(path, &bytes, options)
 }
 
 /// Loads OBJ data held in memory; `path` is only used to name the source in errors.
 pub fn load_obj_bytes(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
-    let options = tobj::LoadOptions {
+    load_obj_bytes_with(path, bytes, &LoadOptions::default())
+}
+
+/// OBJ text as `tobj` reads it: without a UTF-8 byte-order mark (tobj would read `\u{feff}v`
+/// as an unknown keyword and drop the first vertex) and with classic-Mac CR-only line ends
+/// turned into LF (tobj splits lines at LF only, so a CR-only file is one long line).
+fn normalise_obj_text(bytes: &[u8]) -> std::borrow::Cow<'_, [u8]> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let lone_cr = |i: usize| bytes[i] == b'\r' && bytes.get(i + 1) != Some(&b'\n');
+    if !(0..bytes.len()).any(lone_cr) {
+        return std::borrow::Cow::Borrowed(bytes);
+    }
+    let mut out = bytes.to_vec();
+    for (i, b) in out.iter_mut().enumerate() {
+        if lone_cr(i) {
+            *b = b'\n';
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// [`load_obj_bytes`] within the budgets of `options`.
+pub fn load_obj_bytes_with(
+    path: &Path,
+    bytes: &[u8],
+    options: &LoadOptions,
+) -> Result<Mesh, MeshError> {
+    let bytes = &normalise_obj_text(bytes)[..];
+    let load_options = tobj::LoadOptions {
         single_index: false,
         triangulate: false,
         ignore_points: false,
@@ -123,7 +205,7 @@ pub fn load_obj_bytes(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     };
     let mut reader = std::io::BufReader::new(bytes);
     let (models, _materials) =
-        tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default())).map_err(
+        tobj::load_obj_buf(&mut reader, &load_options, |_| Ok(Default::default())).map_err(
             |source| {
                 let (line, detail) = locate_obj_error(bytes, source);
                 MeshError::Obj {
@@ -134,6 +216,30 @@ pub fn load_obj_bytes(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
                 }
             },
         )?;
+    // The triangles the faces fan into, counted before they are built.
+    let triangles: u64 = models
+        .iter()
+        .map(|m| {
+            let m = &m.mesh;
+            if m.face_arities.is_empty() {
+                (m.indices.len() / 3) as u64
+            } else {
+                m.face_arities
+                    .iter()
+                    .map(|&c| u64::from(c.saturating_sub(2)))
+                    .sum()
+            }
+        })
+        .sum();
+    if triangles > options.max_triangles {
+        return Err(MeshError::OverBudget {
+            path: path.to_owned(),
+            what: "triangles in one mesh",
+            name: "mesh-triangles",
+            asked: triangles,
+            limit: options.max_triangles,
+        });
+    }
     let mut mesh = Mesh::default();
     for model in &models {
         let m = &model.mesh;
@@ -271,33 +377,45 @@ impl GltfMesh {
 }
 
 /// Loads every triangle primitive of every node of a glTF 2.0 (`.gltf`) or binary (`.glb`)
-/// file, with its world transform and base colour (see the module doc).
+/// file, with its world transform and base colour (see the module doc), within the default
+/// budgets.
 pub fn load_gltf(path: &Path) -> Result<Vec<GltfMesh>, MeshError> {
+    load_gltf_with(path, &LoadOptions::default())
+}
+
+/// [`load_gltf`] within the budgets and path rules of `options`.
+pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Vec<GltfMesh>, MeshError> {
     let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
         path: path.to_owned(),
         source,
     })?;
+    load_gltf_bytes(path, &bytes, options)
+}
+
+/// [`load_gltf_with`] for file content held in memory. `path` names the file in errors, and
+/// its folder is where relative buffer URIs are looked up.
+pub fn load_gltf_bytes(
+    path: &Path,
+    bytes: &[u8],
+    options: &LoadOptions,
+) -> Result<Vec<GltfMesh>, MeshError> {
+    let gltf = parse_gltf(path, bytes)?;
     let gltf_error = |source| MeshError::Gltf {
         path: path.to_owned(),
         source,
     };
-    // gltf 1.4 subtracts the header size from the declared length without a check; a
-    // truncated GLB must be refused here, before that arithmetic.
-    if bytes.starts_with(b"glTF") {
-        let declared = bytes
-            .get(8..12)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as u64)
-            .unwrap_or(0);
-        if bytes.len() < 12 || declared < 12 || declared > bytes.len() as u64 {
-            return Err(MeshError::GlbLength {
-                path: path.to_owned(),
-                declared,
-                actual: bytes.len() as u64,
-            });
-        }
+    let node_count = gltf.document.nodes().len();
+    if node_count as u64 > options.max_nodes {
+        return Err(MeshError::OverBudget {
+            path: path.to_owned(),
+            what: "glTF nodes",
+            name: "nodes",
+            asked: node_count as u64,
+            limit: options.max_nodes,
+        });
     }
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(gltf_error)?;
     let base = path.parent();
+    check_buffer_uris(path, &gltf.document, options.allow_outside_paths)?;
     let buffers =
         gltf::import_buffers(&gltf.document, base, gltf.blob.clone()).map_err(gltf_error)?;
     let document = &gltf.document;
@@ -336,14 +454,42 @@ pub fn load_gltf(path: &Path) -> Result<Vec<GltfMesh>, MeshError> {
         let world = parent * local;
         if let Some(mesh) = node.mesh() {
             for primitive in mesh.primitives() {
-                let triangles = read_primitive(path, &buffers, &mesh, &primitive)?;
+                let triangles = read_primitive(path, &buffers, &mesh, &primitive, options)?;
+                let problem = |problem: String| MeshError::GltfPrimitive {
+                    path: path.to_owned(),
+                    mesh: mesh.index(),
+                    primitive: primitive.index(),
+                    problem,
+                };
+                // The placed primitive must stay within the scene-scale range (f32 from here on).
+                for p in &triangles.positions {
+                    let w = world.transform_point3(*p);
+                    if !(w.is_finite() && w.abs().max_element() <= MAX_COORDINATE as f32) {
+                        return Err(problem(format!(
+                            "node {} places a vertex at ({}, {}, {}), outside the scene-scale range ±{MAX_COORDINATE:e} (see docs/scene-format.md, \"Ranges and budgets\")",
+                            node.index(),
+                            w.x,
+                            w.y,
+                            w.z
+                        )));
+                    }
+                }
                 let material = primitive.material();
+                let base_color = material
+                    .index()
+                    .map(|_| material.pbr_metallic_roughness().base_color_factor());
+                if let Some(c) = base_color
+                    && !c.iter().all(|v| (0.0..=1.0).contains(v))
+                {
+                    return Err(problem(format!(
+                        "material {} has baseColorFactor {c:?}; glTF 2.0 requires every component within [0, 1]",
+                        material.index().unwrap_or(0)
+                    )));
+                }
                 out.push(GltfMesh {
                     mesh: triangles,
                     world_from_mesh: world,
-                    base_color: material
-                        .index()
-                        .map(|_| material.pbr_metallic_roughness().base_color_factor()),
+                    base_color,
                     node: node.index(),
                     node_name: node.name().map(str::to_owned),
                     mesh_index: mesh.index(),
@@ -367,11 +513,116 @@ pub fn load_gltf(path: &Path) -> Result<Vec<GltfMesh>, MeshError> {
     Ok(out)
 }
 
+/// Parses a glTF or GLB document, refusing a GLB whose length header disagrees with the file.
+pub fn parse_gltf(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
+    // gltf 1.4 subtracts the header size from the declared length without a check; a
+    // truncated GLB must be refused here, before that arithmetic.
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as u64)
+            .unwrap_or(0);
+        if bytes.len() < 12 || declared < 12 || declared > bytes.len() as u64 {
+            return Err(MeshError::GlbLength {
+                path: path.to_owned(),
+                declared,
+                actual: bytes.len() as u64,
+            });
+        }
+    }
+    gltf::Gltf::from_slice(bytes).map_err(|source| MeshError::Gltf {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// Refuses buffer URIs that read outside the glTF file's folder tree: absolute paths, any
+/// scheme but `data:` (`file://` included), and relative paths whose `..` leave the folder
+/// or that resolve (through a link) to a file outside it. Images are never read, so only
+/// buffers are checked.
+fn check_buffer_uris(
+    path: &Path,
+    document: &gltf::Document,
+    allow_outside: bool,
+) -> Result<(), MeshError> {
+    if allow_outside {
+        return Ok(());
+    }
+    let folder = path.parent().unwrap_or(Path::new("."));
+    for buffer in document.buffers() {
+        let gltf::buffer::Source::Uri(uri) = buffer.source() else {
+            continue;
+        };
+        if uri.starts_with("data:") {
+            continue;
+        }
+        let refuse = |why: &'static str| MeshError::OutsidePath {
+            path: path.to_owned(),
+            buffer: buffer.index(),
+            uri: uri.chars().take(200).collect(),
+            why,
+        };
+        // A scheme is letters, digits, + - . before the first ':' (RFC 3986 §3.1).
+        if let Some((scheme, _)) = uri.split_once(':')
+            && !scheme.is_empty()
+            && scheme
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '+' | '-' | '.'))
+        {
+            return Err(refuse("has a scheme other than data:"));
+        }
+        let decoded =
+            percent_decode(uri).ok_or_else(|| refuse("is not valid percent-encoded UTF-8"))?;
+        let relative = Path::new(&decoded);
+        if relative.has_root() || decoded.starts_with('\\') || decoded.contains(':') {
+            return Err(refuse("is an absolute path"));
+        }
+        let mut depth = 0i64;
+        for c in relative.components() {
+            match c {
+                std::path::Component::ParentDir => depth -= 1,
+                std::path::Component::Normal(_) => depth += 1,
+                _ => {}
+            }
+            if depth < 0 {
+                return Err(refuse("leaves the glTF file's folder"));
+            }
+        }
+        // A link inside the folder may still point outside it.
+        if let (Ok(target), Ok(root)) =
+            (folder.join(relative).canonicalize(), folder.canonicalize())
+            && !target.starts_with(&root)
+        {
+            return Err(refuse("resolves to a file outside the glTF file's folder"));
+        }
+    }
+    Ok(())
+}
+
+/// Decodes `%XX` escapes of a URI path (as the glTF loader does before it opens the file).
+fn percent_decode(uri: &str) -> Option<String> {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' {
+            let hex = std::str::from_utf8(b.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
 fn read_primitive(
     path: &Path,
     buffers: &[gltf::buffer::Data],
     mesh: &gltf::Mesh,
     primitive: &gltf::Primitive,
+    options: &LoadOptions,
 ) -> Result<Mesh, MeshError> {
     let problem = |problem: String| MeshError::GltfPrimitive {
         path: path.to_owned(),
@@ -379,6 +630,47 @@ fn read_primitive(
         primitive: primitive.index(),
         problem,
     };
+    // The gltf crate's readers assume the accessor types the specification requires and panic
+    // (`unreachable!`, gltf 1.4.1 src/mesh/mod.rs) or slice out of bounds otherwise; check
+    // type, shape and extent first.
+    use gltf::accessor::{DataType, Dimensions};
+    let position_accessor = primitive
+        .get(&gltf::Semantic::Positions)
+        .ok_or_else(|| problem("no POSITION attribute".to_owned()))?;
+    check_accessor(
+        &position_accessor,
+        buffers,
+        "POSITION",
+        &[DataType::F32],
+        Dimensions::Vec3,
+    )
+    .map_err(problem)?;
+    if let Some(indices) = primitive.indices() {
+        check_accessor(
+            &indices,
+            buffers,
+            "indices",
+            &[DataType::U8, DataType::U16, DataType::U32],
+            Dimensions::Scalar,
+        )
+        .map_err(problem)?;
+    }
+    let corners = primitive
+        .indices()
+        .map_or(position_accessor.count(), |a| a.count()) as u64;
+    let triangles = match primitive.mode() {
+        gltf::mesh::Mode::Triangles => corners / 3,
+        _ => corners.saturating_sub(2),
+    };
+    if triangles > options.max_triangles {
+        return Err(MeshError::OverBudget {
+            path: path.to_owned(),
+            what: "triangles in one glTF primitive",
+            name: "mesh-triangles",
+            asked: triangles,
+            limit: options.max_triangles,
+        });
+    }
     let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(|d| &d.0[..]));
     let positions: Vec<Vec3> = reader
         .read_positions()
@@ -435,4 +727,57 @@ fn read_primitive(
         problem,
     })?;
     Ok(out)
+}
+
+/// Checks that an accessor has one of the component types and the shape the specification
+/// requires for its use, that it is not sparse, and that its elements lie inside its buffer
+/// view and buffer, so that the gltf crate's reader neither panics nor reads out of bounds.
+fn check_accessor(
+    accessor: &gltf::Accessor,
+    buffers: &[gltf::buffer::Data],
+    role: &str,
+    types: &[gltf::accessor::DataType],
+    shape: gltf::accessor::Dimensions,
+) -> Result<(), String> {
+    let at = format!("{role} accessor {}", accessor.index());
+    if !types.contains(&accessor.data_type()) || accessor.dimensions() != shape {
+        return Err(format!(
+            "{at} is {:?} {:?}; {role} must be {shape:?} of {types:?}",
+            accessor.dimensions(),
+            accessor.data_type()
+        ));
+    }
+    if accessor.sparse().is_some() {
+        return Err(format!("{at} is sparse, which is not supported for {role}"));
+    }
+    let Some(view) = accessor.view() else {
+        return Err(format!("{at} has no buffer view"));
+    };
+    let element = accessor.size() as u64;
+    let stride = view.stride().map_or(element, |s| s as u64);
+    let count = accessor.count() as u64;
+    let reach = if count == 0 {
+        0
+    } else {
+        accessor.offset() as u64 + stride * (count - 1) + element
+    };
+    if reach > view.length() as u64 {
+        return Err(format!(
+            "{at}: {count} elements reach byte {reach} of buffer view {}, which has {} bytes",
+            view.index(),
+            view.length()
+        ));
+    }
+    let buffer_len = buffers
+        .get(view.buffer().index())
+        .map_or(0, |d| d.0.len() as u64);
+    if view.offset() as u64 + view.length() as u64 > buffer_len {
+        return Err(format!(
+            "buffer view {} ends at byte {} of buffer {}, which has {buffer_len} bytes",
+            view.index(),
+            view.offset() + view.length(),
+            view.buffer().index()
+        ));
+    }
+    Ok(())
 }

@@ -13,6 +13,22 @@ use std::collections::HashMap;
 
 use glam::{Mat4, Vec3};
 
+/// The scene-scale range: every world coordinate the renderers see lies within
+/// ±`MAX_COORDINATE` scene units, and every length (a size, a radius, a scale factor's
+/// effect) within [[`MIN_LENGTH`], 2·`MAX_COORDINATE`].
+///
+/// Why these bounds: positions are f32 from here on (meshes, the BVH, the GPU). At 10⁶ an f32
+/// coordinate has a spacing of 1/16 unit, so a scene further out has lost its shape already;
+/// and the BVH builder (`obvhs`) computes surface areas in f32, which overflow to infinity for
+/// extents above ~1.8·10¹⁹ and then index out of bounds inside the dependency (issue 12's P1
+/// and P2). The scene loader refuses values outside the range with their location, before
+/// anything reaches f32.
+pub const MAX_COORDINATE: f64 = 1.0e6;
+
+/// The smallest size, radius or scale the scene loader accepts (see [`MAX_COORDINATE`]): f32
+/// surface areas of smaller triangles underflow towards the subnormals.
+pub const MIN_LENGTH: f64 = 1.0e-6;
+
 /// An indexed triangle mesh. Front faces are counter-clockwise (see the module doc).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
@@ -50,9 +66,30 @@ pub enum MeshDataError {
         /// Its z coordinate.
         z: f32,
     },
+    /// A vertex lies outside the scene-scale range ±[`MAX_COORDINATE`].
+    #[error(
+        "vertex {vertex} at ({x}, {y}, {z}) lies outside the scene-scale range: every coordinate must be within ±{max:e} (rescale the mesh)",
+        max = MAX_COORDINATE
+    )]
+    OutOfRange {
+        /// Index of the offending vertex.
+        vertex: u32,
+        /// Its x coordinate.
+        x: f32,
+        /// Its y coordinate.
+        y: f32,
+        /// Its z coordinate.
+        z: f32,
+    },
     /// The mesh has no triangles.
     #[error("the mesh has no triangles")]
     Empty,
+    /// The ray-query hierarchy ([`crate::TriangleBvh`]) cannot be built for this mesh.
+    #[error("no ray-query hierarchy for this mesh: {problem}")]
+    Bvh {
+        /// What went wrong.
+        problem: String,
+    },
     /// More vertices or triangles than u32 indices can address.
     #[error("the mesh has {count} {what}, more than u32 indices can address")]
     TooLarge {
@@ -75,7 +112,7 @@ impl Mesh {
     }
 
     /// Checks that the mesh has at least one triangle, that every index is in range and that
-    /// every position is finite. Returns the first problem found.
+    /// every position is finite and within the scene-scale range ±[`MAX_COORDINATE`]. Returns the first problem found.
     pub fn check(&self) -> Result<(), MeshDataError> {
         if self.positions.len() >= u32::MAX as usize {
             return Err(MeshDataError::TooLarge {
@@ -95,6 +132,14 @@ impl Mesh {
         for (vertex, p) in self.positions.iter().enumerate() {
             if !p.is_finite() {
                 return Err(MeshDataError::NonFinitePosition {
+                    vertex: vertex as u32,
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                });
+            }
+            if p.abs().max_element() > MAX_COORDINATE as f32 {
+                return Err(MeshDataError::OutOfRange {
                     vertex: vertex as u32,
                     x: p.x,
                     y: p.y,

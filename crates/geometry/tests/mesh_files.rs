@@ -3,7 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use geometry::{MeshDataError, MeshError, load_gltf, load_obj};
+use geometry::{
+    LoadOptions, MeshDataError, MeshError, load_gltf, load_gltf_with, load_obj, load_obj_with,
+};
 use glam::{Mat4, Vec3};
 
 /// A file in a per-process temporary folder.
@@ -110,6 +112,17 @@ fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
 
 /// Positions then u32 indices, and the JSON describing them; `mode` 4 = TRIANGLES.
 fn triangle_file(positions: &[[f32; 3]], indices: &[u32], mode: u32, nodes: &str) -> Vec<u8> {
+    triangle_file_edited(positions, indices, mode, nodes, |j| j)
+}
+
+/// [`triangle_file`] with its JSON passed through `edit` first.
+fn triangle_file_edited(
+    positions: &[[f32; 3]],
+    indices: &[u32],
+    mode: u32,
+    nodes: &str,
+    edit: impl Fn(String) -> String,
+) -> Vec<u8> {
     let mut bin = Vec::new();
     for p in positions {
         for c in p {
@@ -147,7 +160,7 @@ fn triangle_file(positions: &[[f32; 3]], indices: &[u32], mode: u32, nodes: &str
         np = positions.len(),
         ni = indices.len(),
     );
-    glb(&json, &bin)
+    glb(&edit(json), &bin)
 }
 
 const HIERARCHY: &str = r#""nodes": [
@@ -281,4 +294,218 @@ fn malformed_gltf_files_give_clear_errors() {
         load_gltf(&missing).unwrap_err(),
         MeshError::Io { .. }
     ));
+}
+
+// ---- issue 12: inputs that used to panic, allocate without bound or load wrongly ----------
+
+/// P3: a float VEC3 accessor as indices reached `unreachable!()` inside gltf 1.4.1
+/// (src/mesh/mod.rs:396). It is refused before the reader runs, naming the accessor.
+#[test]
+fn float_index_accessor_is_an_error_not_a_panic() {
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY, |j| {
+        j.replace(
+            r#""componentType": 5125, "count": 3, "type": "SCALAR""#,
+            r#""componentType": 5126, "count": 1, "type": "VEC3""#,
+        )
+    });
+    let path = temp_file("float-indices.glb", &bytes);
+    let err = load_gltf(&path).unwrap_err();
+    assert_names(&err, &path, "indices accessor 1 is Vec3 F32");
+    // A POSITION accessor of the wrong type too.
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY, |j| {
+        j.replace(
+            r#""componentType": 5126, "count": 3, "type": "VEC3""#,
+            r#""componentType": 5125, "count": 3, "type": "VEC3""#,
+        )
+    });
+    let path = temp_file("int-positions.glb", &bytes);
+    assert_names(&load_gltf(&path).unwrap_err(), &path, "POSITION accessor 0");
+    // And an accessor that claims more elements than its buffer view holds.
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY, |j| {
+        j.replace(
+            r#""count": 3, "type": "SCALAR""#,
+            r#""count": 300, "type": "SCALAR""#,
+        )
+    });
+    let path = temp_file("long-accessor.glb", &bytes);
+    assert_names(
+        &load_gltf(&path).unwrap_err(),
+        &path,
+        "300 elements reach byte",
+    );
+}
+
+/// P2: a vertex at 1e30 (OBJ) or a node placing one at 1e25 (glTF) reached the f32 BVH and
+/// panicked inside obvhs; both are refused at load with the scene-scale range.
+#[test]
+fn coordinates_beyond_the_scene_scale_range_are_refused() {
+    let path = temp_file("far.obj", b"v 0 0 0\nv 1 0 0\nv 0 1e30 0\nf 1 2 3\n");
+    let err = load_obj(&path).unwrap_err();
+    assert_names(&err, &path, "vertex 2");
+    assert!(err.to_string().contains("scene-scale range"), "{err}");
+    // Just inside the range loads.
+    let path = temp_file("near.obj", b"v 0 0 0\nv 1 0 0\nv 0 1e6 0\nf 1 2 3\n");
+    assert!(load_obj(&path).is_ok());
+
+    let far_node = r#""nodes": [{"translation": [0, 1e25, 0], "mesh": 0}]"#;
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, far_node, |j| {
+        j.replace(r#"[0, 2]}]"#, r#"[0]}]"#)
+    });
+    let path = temp_file("far-node.glb", &bytes);
+    let err = load_gltf(&path).unwrap_err();
+    assert_names(&err, &path, "node 0 places a vertex");
+    assert!(err.to_string().contains("scene-scale range"), "{err}");
+}
+
+/// A base colour outside [0, 1] was accepted and drove the GPU to negative radiance.
+#[test]
+fn base_colour_outside_the_unit_range_is_refused() {
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY, |j| {
+        j.replace("[0.5, 0.25, 1.0, 1.0]", "[0.5, -0.25, 3.0, 1.0]")
+    });
+    let path = temp_file("colour.glb", &bytes);
+    assert_names(&load_gltf(&path).unwrap_err(), &path, "baseColorFactor");
+}
+
+/// A UTF-8 byte-order mark used to drop the first vertex; CR-only line ends gave a
+/// misleading "color parse error". Both now load as the plain file does.
+#[test]
+fn obj_with_a_byte_order_mark_or_cr_line_ends_loads_whole() {
+    let plain = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    let expected = load_obj(&temp_file("plain.obj", plain)).unwrap();
+    assert_eq!(expected.positions.len(), 4);
+    let mut bom = b"\xEF\xBB\xBF".to_vec();
+    bom.extend_from_slice(plain);
+    assert_eq!(load_obj(&temp_file("bom.obj", &bom)).unwrap(), expected);
+    let cr: Vec<u8> = plain
+        .iter()
+        .map(|&b| if b == b'\n' { b'\r' } else { b })
+        .collect();
+    assert_eq!(load_obj(&temp_file("cr.obj", &cr)).unwrap(), expected);
+    let crlf = String::from_utf8(plain.to_vec())
+        .unwrap()
+        .replace('\n', "\r\n");
+    assert_eq!(
+        load_obj(&temp_file("crlf.obj", crlf.as_bytes())).unwrap(),
+        expected
+    );
+}
+
+/// The mesh-triangles and nodes budgets: exactly at the budget loads, one over is an error
+/// naming the flag that raises it (and fails before the triangles are built).
+#[test]
+fn triangle_and_node_budgets_just_under_and_just_over() {
+    let quad = temp_file(
+        "quad.obj",
+        b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
+    );
+    let at = |n: u64| LoadOptions {
+        max_triangles: n,
+        ..LoadOptions::default()
+    };
+    assert_eq!(load_obj_with(&quad, &at(2)).unwrap().triangles.len(), 2);
+    let err = load_obj_with(&quad, &at(1)).unwrap_err();
+    assert_names(&err, &quad, "--limit mesh-triangles=2");
+
+    let file = temp_file(
+        "budget.glb",
+        &triangle_file(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY),
+    );
+    assert!(load_gltf_with(&file, &at(1)).is_ok());
+    let bytes = triangle_file(&TRIANGLE, &[0, 1, 2, 0, 2, 1], 4, HIERARCHY);
+    let two = temp_file("budget2.glb", &bytes);
+    assert_names(
+        &load_gltf_with(&two, &at(1)).unwrap_err(),
+        &two,
+        "--limit mesh-triangles=2",
+    );
+    let nodes = |n: u64| LoadOptions {
+        max_nodes: n,
+        ..LoadOptions::default()
+    };
+    assert!(load_gltf_with(&file, &nodes(3)).is_ok());
+    assert_names(
+        &load_gltf_with(&file, &nodes(2)).unwrap_err(),
+        &file,
+        "--limit nodes=3",
+    );
+}
+
+/// glTF buffer URIs are read only inside the file's own folder tree, unless allowed.
+#[test]
+fn gltf_buffer_uris_outside_the_folder_are_refused() {
+    let dir = std::env::temp_dir().join(format!("crepuscular-uris-{}", std::process::id()));
+    let inner = dir.join("scene");
+    std::fs::create_dir_all(inner.join("sub")).unwrap();
+    let mut bin = Vec::new();
+    for p in TRIANGLE {
+        for c in p {
+            bin.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    std::fs::write(inner.join("tri.bin"), &bin).unwrap();
+    std::fs::write(inner.join("sub").join("tri.bin"), &bin).unwrap();
+    std::fs::write(dir.join("outside.bin"), &bin).unwrap();
+    let write = |name: &str, uri: &str| {
+        let json = format!(
+            r#"{{"asset": {{"version": "2.0"}}, "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+  "buffers": [{{"byteLength": 36, "uri": "{uri}"}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": 36}}],
+  "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+    "min": [0, 0, 0], "max": [1, 1, 0]}}]}}"#
+        );
+        let path = inner.join(name);
+        std::fs::write(&path, json).unwrap();
+        path
+    };
+    // Inside the folder: read.
+    for (name, uri) in [
+        ("a.gltf", "tri.bin"),
+        ("b.gltf", "sub/tri.bin"),
+        ("c.gltf", "sub/../tri.bin"),
+    ] {
+        let path = write(name, uri);
+        assert_eq!(load_gltf(&path).unwrap().len(), 1, "{uri}");
+    }
+    let outside = dir.join("outside.bin");
+    let refused = [
+        (
+            "up.gltf",
+            "../outside.bin".to_string(),
+            "leaves the glTF file's folder",
+        ),
+        ("deep.gltf", "sub/../../outside.bin".to_string(), "leaves"),
+        ("pct.gltf", "%2e%2e/outside.bin".to_string(), "leaves"),
+        ("abs.gltf", outside.display().to_string(), "absolute path"),
+        (
+            "file.gltf",
+            format!("file://{}", outside.display()),
+            "scheme",
+        ),
+        (
+            "passwd.gltf",
+            "../../../../etc/passwd".to_string(),
+            "leaves",
+        ),
+        ("proc.gltf", "/proc/self/environ".to_string(), "absolute"),
+    ];
+    for (name, uri, why) in &refused {
+        let path = write(name, uri);
+        let err = load_gltf(&path).unwrap_err();
+        assert!(matches!(err, MeshError::OutsidePath { .. }), "{uri}: {err}");
+        assert_names(&err, &path, why);
+        assert!(err.to_string().contains("--allow-outside-paths"), "{err}");
+    }
+    // With the flag, the file outside is read.
+    let allowed = LoadOptions {
+        allow_outside_paths: true,
+        ..LoadOptions::default()
+    };
+    assert_eq!(
+        load_gltf_with(&write("up.gltf", "../outside.bin"), &allowed)
+            .unwrap()
+            .len(),
+        1
+    );
 }

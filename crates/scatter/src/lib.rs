@@ -25,6 +25,8 @@ mod medium;
 mod method;
 mod phase;
 pub mod quadrature;
+#[cfg(feature = "query")]
+pub mod query;
 mod shape;
 
 pub use constants::{H_MIN, TAYLOR4_EXP_T, wgsl_constants};

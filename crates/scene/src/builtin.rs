@@ -90,7 +90,12 @@ pub fn load(name: &str) -> Result<Scene, SceneError> {
         });
     };
     let path = PathBuf::from(format!("<builtin>/scenes/{name}.toml"));
-    let mut scene = scene_from_toml(text, &path, Assets::Embedded(FILES))?;
+    let mut scene = scene_from_toml(
+        text,
+        &path,
+        Assets::Embedded(FILES),
+        &crate::Limits::default(),
+    )?;
     scene.source = None;
     Ok(scene)
 }

@@ -11,7 +11,55 @@ use serde::Deserialize;
 use crate::animation::{Interpolation, Wrap};
 use crate::tonemap::ToneMap;
 
-pub(crate) type V3 = [f64; 3];
+pub(crate) type V3 = Exactly<f64, 3>;
+
+/// An array of exactly `N` elements. serde's `[T; N]` reads the first `N` elements of a longer
+/// array and ignores the rest unchecked (even a negative kt or a string there), so a
+/// `kt = [0.1, 0.1, 0.1, -5]` would load silently; this refuses it at the array.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Exactly<T, const N: usize>(pub [T; N]);
+
+impl<T, const N: usize> std::ops::Deref for Exactly<T, N> {
+    type Target = [T; N];
+    fn deref(&self) -> &[T; N] {
+        &self.0
+    }
+}
+
+impl<'de, T: Deserialize<'de> + Copy + Default, const N: usize> Deserialize<'de> for Exactly<T, N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T, const N: usize>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de> + Copy + Default, const N: usize> serde::de::Visitor<'de>
+            for V<T, N>
+        {
+            type Value = Exactly<T, N>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "an array of exactly {N} elements")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Exactly<T, N>, A::Error> {
+                let mut out = [T::default(); N];
+                for (i, slot) in out.iter_mut().enumerate() {
+                    *slot = seq
+                        .next_element()?
+                        .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+                }
+                // Count what is left without interpreting it: any extra element is an error.
+                let mut n = N;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                if n > N {
+                    return Err(serde::de::Error::invalid_length(n, &self));
+                }
+                Ok(Exactly(out))
+            }
+        }
+        d.deserialize_seq(V::<T, N>(std::marker::PhantomData))
+    }
+}
 
 /// The whole file.
 #[derive(Debug, Deserialize)]
@@ -47,7 +95,7 @@ pub(crate) struct CameraFile {
     pub look_at: V3,
     pub up: Option<V3>,
     pub fov_y: Option<f64>,
-    pub resolution: Option<[u32; 2]>,
+    pub resolution: Option<Exactly<u32, 2>>,
     pub near: Option<f64>,
     pub far: Option<f64>,
     pub animation: Option<CameraAnimationFile>,

@@ -31,6 +31,7 @@ use scatter::{Medium, Phase};
 use crate::animation::Track;
 use crate::camera::Camera;
 use crate::error::SceneError;
+use crate::limits::Limits;
 use crate::model::{CameraAnimation, Light, Material, Object, ObjectId, Scene, Spot};
 use crate::tonemap::ToneMapping;
 
@@ -50,20 +51,21 @@ fn gltf_error(path: &Path, e: &gltf::Error) -> SceneError {
     }
 }
 
-pub(crate) fn scene_from_gltf(path: &Path) -> Result<Scene, SceneError> {
-    let meshes: Vec<GltfMesh> = geometry::load_gltf(path).map_err(|e| match &e {
-        MeshError::Io { source, .. } => SceneError::Io {
-            path: path.to_owned(),
-            source: std::io::Error::new(source.kind(), source.to_string()),
-        },
-        MeshError::Gltf { source, .. } => gltf_error(path, source),
-        other => SceneError::Gltf {
-            path: path.to_owned(),
-            line: 0,
-            column: 0,
-            message: other.to_string(),
-        },
-    })?;
+pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, SceneError> {
+    let meshes: Vec<GltfMesh> =
+        geometry::load_gltf_with(path, &limits.load_options()).map_err(|e| match &e {
+            MeshError::Io { source, .. } => SceneError::Io {
+                path: path.to_owned(),
+                source: std::io::Error::new(source.kind(), source.to_string()),
+            },
+            MeshError::Gltf { source, .. } => gltf_error(path, source),
+            other => SceneError::Gltf {
+                path: path.to_owned(),
+                line: 0,
+                column: 0,
+                message: other.to_string(),
+            },
+        })?;
     // geometry::load_gltf has read and checked the file (including a GLB's length header);
     // parse the document again for what it does not return: lights and cameras.
     let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
@@ -155,6 +157,21 @@ pub(crate) fn scene_from_gltf(path: &Path) -> Result<Scene, SceneError> {
             .name()
             .map(str::to_owned)
             .unwrap_or_else(|| format!("node{}", node.index()));
+        let reach = position.abs().max_element();
+        if (node.light().is_some() || node.camera().is_some())
+            && (reach.is_nan() || reach > geometry::MAX_COORDINATE)
+        {
+            return Err(SceneError::Gltf {
+                path: path.to_owned(),
+                line: 0,
+                column: 0,
+                message: format!(
+                    "node {} places its light or camera at {position}, outside the scene-scale range ±{:e} (see docs/scene-format.md, \"Ranges and budgets\")",
+                    node.index(),
+                    geometry::MAX_COORDINATE
+                ),
+            });
+        }
         if let Some(light) = node.light() {
             let c = light.color();
             let intensity = DVec3::new(c[0].into(), c[1].into(), c[2].into())
@@ -225,9 +242,22 @@ pub(crate) fn scene_from_gltf(path: &Path) -> Result<Scene, SceneError> {
                 gltf::camera::Projection::Perspective(p) => {
                     let up = m.transform_vector3(DVec3::Y);
                     let distance = (centre - position).dot(forward).max(1.0);
+                    // 600 pixels high at the camera's aspect ratio, within the image budget
+                    // (an aspectRatio of 1e9 once asked for a 4294967295-pixel width).
                     let resolution = match p.aspect_ratio() {
                         Some(a) if a.is_finite() && a > 0.0 => {
-                            [((600.0 * f64::from(a)).round() as u32).max(1), 600]
+                            let width = (600.0 * f64::from(a)).round().max(1.0);
+                            let asked = if width < 1e18 { width as u64 } else { u64::MAX };
+                            limits.check_image(asked, 600).map_err(|e| SceneError::Gltf {
+                                path: path.to_owned(),
+                                line: 0,
+                                column: 0,
+                                message: format!(
+                                    "camera of node {}: aspectRatio {a} gives a {asked}x600 image: {e}",
+                                    node.index()
+                                ),
+                            })?;
+                            [asked as u32, 600]
                         }
                         _ => Camera::DEFAULT_RESOLUTION,
                     };

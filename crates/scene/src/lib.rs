@@ -29,6 +29,7 @@ pub mod error;
 mod file;
 pub mod frame;
 mod gltf_import;
+pub mod limits;
 mod load;
 pub mod model;
 mod span;
@@ -40,6 +41,7 @@ pub use animation::{Interpolation, Key, Track, Wrap};
 pub use camera::{Camera, Ray};
 pub use error::{Location, SceneError};
 pub use frame::{Caster, CasterId, Frame, FrameLight, FrameMedium, FrameObject, FrameSpot};
+pub use limits::{LIMIT_NAMES, Limits, OverBudget};
 pub use model::{
     BoundedMedium, CameraAnimation, Light, Material, Object, ObjectId, Scene, Spot, SpotError,
 };
@@ -49,12 +51,17 @@ impl Scene {
     /// Reads a scene file: TOML (`.toml` or any other extension), or glTF (`.gltf`, `.glb`,
     /// through [`Scene::from_gltf`]). Mesh files are resolved relative to the file's directory.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        Scene::from_file_with(path, &Limits::default())
+    }
+
+    /// [`Scene::from_file`] within the budgets of `limits`.
+    pub fn from_file_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Scene, SceneError> {
         let path = path.as_ref();
         let ext = path
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase());
         if matches!(ext.as_deref(), Some("gltf" | "glb")) {
-            return Scene::from_gltf(path);
+            return Scene::from_gltf_with(path, limits);
         }
         if ext.as_deref() == Some("obj") {
             return Err(SceneError::Io {
@@ -71,21 +78,35 @@ impl Scene {
             source,
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        load::scene_from_toml(&text, path, load::Assets::Dir(dir))
+        load::scene_from_toml(&text, path, load::Assets::Dir(dir), limits)
     }
 
     /// Reads a scene from TOML text. `path` names the text in error messages and gives the
     /// directory mesh files are resolved against (its parent).
     pub fn from_toml_str(text: &str, path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        Scene::from_toml_str_with(text, path, &Limits::default())
+    }
+
+    /// [`Scene::from_toml_str`] within the budgets of `limits`.
+    pub fn from_toml_str_with(
+        text: &str,
+        path: impl AsRef<Path>,
+        limits: &Limits,
+    ) -> Result<Scene, SceneError> {
         let path = path.as_ref();
         let dir = path.parent().unwrap_or(Path::new("."));
-        load::scene_from_toml(text, path, load::Assets::Dir(dir))
+        load::scene_from_toml(text, path, load::Assets::Dir(dir), limits)
     }
 
     /// Imports a glTF 2.0 file (`.gltf` with external or data-URI buffers, or `.glb`) as a
     /// scene; see the `gltf_import` module notes in `docs/scene-format.md`.
     pub fn from_gltf(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
-        gltf_import::scene_from_gltf(path.as_ref())
+        Scene::from_gltf_with(path, &Limits::default())
+    }
+
+    /// [`Scene::from_gltf`] within the budgets and path rules of `limits`.
+    pub fn from_gltf_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Scene, SceneError> {
+        gltf_import::scene_from_gltf(path.as_ref(), limits)
     }
 }
 
@@ -94,9 +115,14 @@ impl Scene {
 /// name that is written as a path gets [`SceneError::Io`] with the reason it cannot be read,
 /// and any other name [`SceneError::UnknownScene`].
 pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
+    load_with(name_or_path, &Limits::default())
+}
+
+/// [`load`] within the budgets of `limits` (built-in scenes are within the defaults).
+pub fn load_with(name_or_path: &str, limits: &Limits) -> Result<Scene, SceneError> {
     let path = Path::new(name_or_path);
     if path.is_file() {
-        return Scene::from_file(path);
+        return Scene::from_file_with(path, limits);
     }
     if builtin::names().contains(&name_or_path) {
         return builtin::load(name_or_path);
@@ -104,7 +130,7 @@ pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
     // A name written as a path (an existing directory, a folder or an extension in it) is a
     // file that cannot be read: say why, rather than that no built-in has that name.
     if path.exists() || path.extension().is_some() || path.components().count() > 1 {
-        return Scene::from_file(path);
+        return Scene::from_file_with(path, limits);
     }
     Err(SceneError::UnknownScene {
         name: name_or_path.to_owned(),

@@ -17,7 +17,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use geometry::Mesh;
+use geometry::{MAX_COORDINATE, MIN_LENGTH, Mesh};
 use glam::{DVec3, Vec3};
 use scatter::{ConvexShape, Medium, Phase, ScatterError};
 use serde::Deserialize;
@@ -27,6 +27,7 @@ use crate::camera::{Camera, CameraError};
 use crate::error::SceneError;
 use crate::file::*;
 use crate::frame::place_shape;
+use crate::limits::{Limits, OverBudget};
 use crate::model::*;
 use crate::span::{FieldPath, SourceMap};
 use crate::tonemap::ToneMapping;
@@ -46,17 +47,26 @@ pub(crate) fn scene_from_toml(
     text: &str,
     path: &Path,
     assets: Assets<'_>,
+    limits: &Limits,
 ) -> Result<Scene, SceneError> {
     let map = SourceMap::parse(path, text)?;
     let de = toml::de::Deserializer::from(map.document());
     let file = SceneFile::deserialize(de).map_err(|e| map.deserialize_error(e))?;
-    let cx = Cx { map: &map, assets };
+    let cx = Cx {
+        map: &map,
+        assets,
+        limits,
+        triangles: std::cell::Cell::new(0),
+    };
     cx.scene(file)
 }
 
 struct Cx<'m, 'a> {
     map: &'m SourceMap<'m>,
     assets: Assets<'a>,
+    limits: &'a Limits,
+    /// Triangles of the objects loaded so far, for the `scene-triangles` budget.
+    triangles: std::cell::Cell<u64>,
 }
 
 type R<T> = Result<T, SceneError>;
@@ -69,6 +79,10 @@ impl Cx<'_, '_> {
     }
 
     // ---- numbers -------------------------------------------------------------------------
+
+    fn budget(&self, f: &FieldPath, check: Result<(), OverBudget>) -> R<()> {
+        check.or_else(|e| self.err(f, e.to_string()))
+    }
 
     fn finite(&self, f: &FieldPath, v: f64) -> R<f64> {
         if v.is_nan() {
@@ -102,7 +116,39 @@ impl Cx<'_, '_> {
         for (i, c) in v.iter().enumerate() {
             self.finite(&f.index(i), *c)?;
         }
-        Ok(DVec3::from_array(v))
+        Ok(DVec3::from_array(*v))
+    }
+
+    /// A point or offset of the world: finite and within the scene-scale range.
+    fn point3(&self, f: &FieldPath, v: V3) -> R<DVec3> {
+        for (i, c) in v.iter().enumerate() {
+            let c = self.finite(&f.index(i), *c)?;
+            if c.abs() > MAX_COORDINATE {
+                return self.err(
+                    &f.index(i),
+                    format!(
+                        "{c:e} lies outside the scene-scale range: coordinates must be within ±{MAX_COORDINATE:e} scene units (f32 positions; see docs/scene-format.md, \"Ranges and budgets\")"
+                    ),
+                );
+            }
+        }
+        Ok(DVec3::from_array(*v))
+    }
+
+    /// A size, radius or scale factor: > 0 and within [MIN_LENGTH, 2·MAX_COORDINATE].
+    fn length(&self, f: &FieldPath, v: f64) -> R<f64> {
+        let v = self.positive(f, v)?;
+        if (MIN_LENGTH..=2.0 * MAX_COORDINATE).contains(&v) {
+            Ok(v)
+        } else {
+            self.err(
+                f,
+                format!(
+                    "{v:e} lies outside the scene-scale range: lengths must be within [{MIN_LENGTH:e}, {:e}] scene units (f32 positions; see docs/scene-format.md, \"Ranges and budgets\")",
+                    2.0 * MAX_COORDINATE
+                ),
+            )
+        }
     }
 
     fn nonneg3(&self, f: &FieldPath, v: V3, what: &str) -> R<DVec3> {
@@ -112,14 +158,14 @@ impl Cx<'_, '_> {
                 return self.err(&f.index(i), format!("{what} must be >= 0 (got {c})"));
             }
         }
-        Ok(DVec3::from_array(v))
+        Ok(DVec3::from_array(*v))
     }
 
     fn unit3(&self, f: &FieldPath, v: V3, what: &str) -> R<DVec3> {
         for (i, c) in v.iter().enumerate() {
             self.in_range(&f.index(i), *c, 0.0, 1.0, what)?;
         }
-        Ok(DVec3::from_array(v))
+        Ok(DVec3::from_array(*v))
     }
 
     fn direction(&self, f: &FieldPath, v: V3) -> R<DVec3> {
@@ -279,8 +325,8 @@ impl Cx<'_, '_> {
     }
 
     fn camera(&self, f: &FieldPath, c: CameraFile) -> R<(Camera, CameraAnimation)> {
-        let position = self.vec3(&f.key("position"), c.position)?;
-        let look_at = self.vec3(&f.key("look_at"), c.look_at)?;
+        let position = self.point3(&f.key("position"), c.position)?;
+        let look_at = self.point3(&f.key("look_at"), c.look_at)?;
         let up = match c.up {
             Some(u) => {
                 let u = self.vec3(&f.key("up"), u)?;
@@ -306,7 +352,13 @@ impl Cx<'_, '_> {
             Some(v) => self.finite(&f.key("far"), v)?,
             None => Camera::DEFAULT_FAR,
         };
-        let resolution = c.resolution.unwrap_or(Camera::DEFAULT_RESOLUTION);
+        let resolution = c.resolution.map_or(Camera::DEFAULT_RESOLUTION, |r| *r);
+        if let Err(e) = self
+            .limits
+            .check_image(resolution[0].into(), resolution[1].into())
+        {
+            return self.err(&f.key("resolution"), e.to_string());
+        }
         let camera =
             Camera::new(position, look_at, up, fov, resolution, near, far).or_else(|e| {
                 let (key, message) = match &e {
@@ -332,10 +384,11 @@ impl Cx<'_, '_> {
         if let Some(a) = c.animation {
             let af = f.key("animation");
             if let Some(tf) = a.position {
-                anim.position = Some(self.track(&af.key("position"), tf, |p, v| self.vec3(p, v))?);
+                anim.position =
+                    Some(self.track(&af.key("position"), tf, |p, v| self.point3(p, v))?);
             }
             if let Some(tf) = a.look_at {
-                anim.look_at = Some(self.track(&af.key("look_at"), tf, |p, v| self.vec3(p, v))?);
+                anim.look_at = Some(self.track(&af.key("look_at"), tf, |p, v| self.point3(p, v))?);
             }
         }
         Ok((camera, anim))
@@ -426,8 +479,8 @@ impl Cx<'_, '_> {
         }
         let shape = if let Some(b) = m.box_ {
             let bf = f.key("box");
-            let min = self.vec3(&bf.key("min"), b.min)?;
-            let max = self.vec3(&bf.key("max"), b.max)?;
+            let min = self.point3(&bf.key("min"), b.min)?;
+            let max = self.point3(&bf.key("max"), b.max)?;
             for axis in 0..3 {
                 if min[axis] >= max[axis] {
                     return self.err(
@@ -443,10 +496,10 @@ impl Cx<'_, '_> {
         } else if let Some(s) = m.sphere {
             let sf = f.key("sphere");
             let center = match s.center {
-                Some(c) => self.vec3(&sf.key("center"), c)?,
+                Some(c) => self.point3(&sf.key("center"), c)?,
                 None => DVec3::ZERO,
             };
-            let radius = self.positive(&sf.key("radius"), s.radius)?;
+            let radius = self.length(&sf.key("radius"), s.radius)?;
             ConvexShape::Sphere { center, radius }
         } else {
             let mf = f.key("mesh");
@@ -456,16 +509,18 @@ impl Cx<'_, '_> {
             for (part, _) in &meshes {
                 mesh.append(part);
             }
-            let planes = convex_planes(&mesh).map_err(|why| SceneError::MeshLoad {
-                at: self.map.location_of(&mf),
-                field: mf.to_string(),
-                file: self.display_path(&name),
-                message: why,
+            let planes = convex_planes(&mesh, self.limits.medium_faces).map_err(|why| {
+                SceneError::MeshLoad {
+                    at: self.map.location_of(&mf),
+                    field: mf.to_string(),
+                    file: self.display_path(&name),
+                    message: why,
+                }
             })?;
             ConvexShape::polyhedron(&planes).or_else(|e| self.err(&mf, e.to_string()))?
         };
         let translation = match m.translation {
-            Some(t) => self.vec3(&f.key("translation"), t)?,
+            Some(t) => self.point3(&f.key("translation"), t)?,
             None => DVec3::ZERO,
         };
         let rotation = match m.rotation {
@@ -479,7 +534,7 @@ impl Cx<'_, '_> {
         {
             track = Some(
                 self.track(&f.key("animation").key("translation"), tf, |p, v| {
-                    self.vec3(p, v)
+                    self.point3(p, v)
                 })?,
             );
         }
@@ -492,7 +547,7 @@ impl Cx<'_, '_> {
     }
 
     fn light(&self, f: &FieldPath, i: usize, l: LightFile) -> R<Light> {
-        let position = self.vec3(&f.key("position"), l.position)?;
+        let position = self.point3(&f.key("position"), l.position)?;
         let intensity = self.nonneg3(&f.key("intensity"), l.intensity, "intensity")?;
         let (mut position_track, mut intensity_track) =
             (Track::constant(position), Track::constant(intensity));
@@ -500,7 +555,7 @@ impl Cx<'_, '_> {
         if let Some(a) = l.animation {
             let af = f.key("animation");
             if let Some(tf) = a.position {
-                position_track = self.track(&af.key("position"), tf, |p, v| self.vec3(p, v))?;
+                position_track = self.track(&af.key("position"), tf, |p, v| self.point3(p, v))?;
             }
             if let Some(tf) = a.intensity {
                 intensity_track = self.track(&af.key("intensity"), tf, |p, v| {
@@ -541,11 +596,17 @@ impl Cx<'_, '_> {
                 };
                 let ap = f.key("cone_angle");
                 let cone_angle = self.finite(&ap, a)?;
-                if !(cone_angle > 0.0 && cone_angle <= 85.0) {
+                if !(Spot::MIN_CONE_ANGLE..=85.0).contains(&cone_angle) {
                     return self.err(
                         &ap,
                         format!(
-                            "cone half-angle must be within (0, 85] degrees (got {cone_angle})"
+                            "cone half-angle must be within [{}, 85] degrees (got {cone_angle}){}",
+                            Spot::MIN_CONE_ANGLE,
+                            if cone_angle < Spot::MIN_CONE_ANGLE {
+                                "; narrower cones are below f32's resolution of cos θ near 1, and the renderers would disagree"
+                            } else {
+                                ""
+                            }
                         ),
                     );
                 }
@@ -561,7 +622,7 @@ impl Cx<'_, '_> {
                     None => 0.0,
                 };
                 let cone_length = match l.cone_length {
-                    Some(c) => self.positive(&f.key("cone_length"), c)?,
+                    Some(c) => self.length(&f.key("cone_length"), c)?,
                     None => Spot::DEFAULT_CONE_LENGTH,
                 };
                 let cone_segments = self.count(
@@ -668,7 +729,7 @@ impl Cx<'_, '_> {
         });
 
         let translation = match o.translation {
-            Some(t) => self.vec3(&f.key("translation"), t)?,
+            Some(t) => self.point3(&f.key("translation"), t)?,
             None => DVec3::ZERO,
         };
         let rotation = match o.rotation {
@@ -685,6 +746,16 @@ impl Cx<'_, '_> {
                 };
                 if v.min_element() <= 0.0 {
                     return self.err(&sp, "must be > 0 on every axis (a mirroring scale would turn the mesh inside out)");
+                }
+                match s {
+                    ScaleFile::Uniform(u) => {
+                        self.length(&sp, u)?;
+                    }
+                    ScaleFile::PerAxis(p) => {
+                        for (k, c) in p.iter().enumerate() {
+                            self.length(&sp.index(k), *c)?;
+                        }
+                    }
                 }
                 v
             }
@@ -710,10 +781,33 @@ impl Cx<'_, '_> {
             let af = f.key("animation");
             if let Some(tf) = a.translation {
                 translation_track =
-                    self.track(&af.key("translation"), tf, |p, v| self.vec3(p, v))?;
+                    self.track(&af.key("translation"), tf, |p, v| self.point3(p, v))?;
             }
             if let Some(tf) = a.rotation {
                 rotation_track = self.track(&af.key("rotation"), tf, |p, v| self.vec3(p, v))?;
+            }
+        }
+        let added: u64 = parts.iter().map(|(m, _, _)| m.triangles.len() as u64).sum();
+        self.triangles.set(self.triangles.get() + added);
+        self.budget(f, self.limits.check_scene(self.triangles.get()))?;
+        // The placed object must stay within the scene-scale range: its mesh's reach from its
+        // own origin, at any rotation, times the largest scale factor is a length.
+        for (mesh, _, _) in &parts {
+            let b = mesh.bounds();
+            let reach = f64::from(b.min.abs().max(b.max.abs()).length()) * scale.max_element();
+            if reach > 2.0 * MAX_COORDINATE {
+                let key = if o.scale.is_some() {
+                    f.key("scale")
+                } else {
+                    sf.clone()
+                };
+                return self.err(
+                    &key,
+                    format!(
+                        "the scaled mesh reaches {reach:e} scene units from its origin, outside the scene-scale range (at most {:e}; see docs/scene-format.md, \"Ranges and budgets\")",
+                        2.0 * MAX_COORDINATE
+                    ),
+                );
             }
         }
         for (mesh, colour, suffix) in parts {
@@ -742,13 +836,20 @@ impl Cx<'_, '_> {
     }
 
     fn primitive(&self, sf: &FieldPath, o: &ObjectFile) -> R<Mesh> {
-        let f32_of = |p: &FieldPath, v: f64| -> R<f32> { self.positive(p, v).map(|v| v as f32) };
-        let result = if let Some(s) = &o.uv_sphere {
-            geometry::primitives::uv_sphere(
-                f32_of(&sf.key("radius"), s.radius)?,
-                self.count(&sf.key("segments"), s.segments, 32, 3)?,
-                self.count(&sf.key("rings"), s.rings, 16, 2)?,
+        let f32_of = |p: &FieldPath, v: f64| -> R<f32> { self.length(p, v).map(|v| v as f32) };
+        // Generated meshes are counted before they are built (the counts of
+        // geometry::primitives: a UV sphere has 2s(k − 1) triangles, a torus 2Mm).
+        let two_counts = |key: &str, a: u32, b: u32| -> R<()> {
+            self.budget(
+                &sf.key(key),
+                self.limits.check_mesh(2 * u64::from(a) * u64::from(b)),
             )
+        };
+        let result = if let Some(s) = &o.uv_sphere {
+            let segments = self.count(&sf.key("segments"), s.segments, 32, 3)?;
+            let rings = self.count(&sf.key("rings"), s.rings, 16, 2)?;
+            two_counts("segments", segments, rings - 1)?;
+            geometry::primitives::uv_sphere(f32_of(&sf.key("radius"), s.radius)?, segments, rings)
         } else if let Some(b) = &o.box_ {
             let sp = sf.key("size");
             let mut half = Vec3::ZERO;
@@ -784,12 +885,10 @@ impl Cx<'_, '_> {
                     format!("must be smaller than major_radius = {major} (got {minor})"),
                 );
             }
-            geometry::primitives::torus(
-                major,
-                minor,
-                self.count(&sf.key("major_segments"), t.major_segments, 48, 3)?,
-                self.count(&sf.key("minor_segments"), t.minor_segments, 24, 3)?,
-            )
+            let major_segments = self.count(&sf.key("major_segments"), t.major_segments, 48, 3)?;
+            let minor_segments = self.count(&sf.key("minor_segments"), t.minor_segments, 24, 3)?;
+            two_counts("major_segments", major_segments, minor_segments)?;
+            geometry::primitives::torus(major, minor, major_segments, minor_segments)
         } else if let Some(c) = &o.cone {
             let ap = sf.key("half_angle");
             let a = self.finite(&ap, c.half_angle)?;
@@ -858,8 +957,12 @@ impl Cx<'_, '_> {
                 if !is_obj {
                     return Err(load_error("only OBJ files are embedded".into()));
                 }
-                let mesh = geometry::load_obj_bytes(Path::new(name), bytes)
-                    .map_err(|e| load_error(e.to_string()))?;
+                let mesh = geometry::load_obj_bytes_with(
+                    Path::new(name),
+                    bytes,
+                    &self.limits.load_options(),
+                )
+                .map_err(|e| load_error(e.to_string()))?;
                 Ok(vec![(mesh, None)])
             }
             Assets::Dir(_) => {
@@ -872,11 +975,12 @@ impl Cx<'_, '_> {
                     });
                 }
                 if is_obj {
-                    let mesh = geometry::load_obj(&file).map_err(|e| load_error(e.to_string()))?;
+                    let mesh = geometry::load_obj_with(&file, &self.limits.load_options())
+                        .map_err(|e| load_error(e.to_string()))?;
                     Ok(vec![(mesh, None)])
                 } else {
-                    let parts =
-                        geometry::load_gltf(&file).map_err(|e| load_error(e.to_string()))?;
+                    let parts = geometry::load_gltf_with(&file, &self.limits.load_options())
+                        .map_err(|e| load_error(e.to_string()))?;
                     if parts.is_empty() {
                         return Err(load_error("the glTF file has no triangle mesh".into()));
                     }
@@ -896,50 +1000,162 @@ impl Cx<'_, '_> {
 }
 
 /// The planes (outward normal n, offset d; inside where n·x ≤ d) of a closed convex mesh, or
-/// why it is not one: its triangles must face outward (positive enclosed volume) and every
-/// vertex must lie inside every triangle's plane, within 1e-5 of the mesh's size (f32 positions
-/// carry a relative rounding of 6e-8; meshes from files are rarely better than 1e-6 flat).
-pub(crate) fn convex_planes(mesh: &Mesh) -> Result<Vec<(DVec3, f64)>, String> {
+/// why it is not one, in O(n log n) for n triangles (the old all-vertices-against-all-planes
+/// test was quadratic: 2.9 s at 40k faces, past 120 s at 1M).
+///
+/// The mesh is welded (positions equal as numbers become one vertex, so files that split
+/// vertices at seams pass) and must then be a closed, consistently oriented surface. It is the
+/// boundary of a convex body if and only if (1) its triangles enclose a positive volume
+/// (outward faces), (2) its vertex centroid c lies strictly inside every face plane, (3) it
+/// winds exactly once around c (the solid angles of its triangles seen from c add up to 4π),
+/// and (4) every edge is convex: the far corner of each triangle lies inside its neighbour's
+/// plane. (2) and (3) make the central projection onto a sphere around c a bijection, so the
+/// surface is a star-shaped radial graph; a radial graph that is convex across every edge is
+/// convex. Edges and the centroid test carry a tolerance of 1e-5 of the mesh's size (f32
+/// positions carry a relative rounding of 6e-8; meshes from files are rarely better than 1e-6
+/// flat). Coplanar neighbours (normals within 1e-6, offsets within the tolerance) share one
+/// plane; more distinct planes than `max_planes` (the `medium-faces` budget) is an error.
+pub(crate) fn convex_planes(mesh: &Mesh, max_planes: u64) -> Result<Vec<(DVec3, f64)>, String> {
     if mesh.triangles.is_empty() {
         return Err("the mesh has no triangles".into());
     }
+    let mesh = mesh.weld_exact().without_degenerate_triangles();
+    if mesh.triangles.is_empty() {
+        return Err("every triangle of the mesh is degenerate".into());
+    }
+    let topology = geometry::Topology::new(&mesh).map_err(|e| e.to_string())?;
+    topology.validate(&mesh, true).map_err(|e| {
+        format!("a convex medium mesh must be one closed, consistently oriented surface: {e}")
+    })?;
     let p: Vec<DVec3> = mesh.positions.iter().map(|v| v.as_dvec3()).collect();
     let bounds = mesh.bounds();
     let size = f64::from((bounds.max - bounds.min).length()).max(f64::MIN_POSITIVE);
     let tol = 1e-5 * size;
-    let mut volume = 0.0;
-    let mut planes: Vec<(DVec3, f64)> = Vec::new();
-    for t in &mesh.triangles {
-        let (a, b, c) = (p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
-        volume += a.dot(b.cross(c)) / 6.0;
-        let n = (b - a).cross(c - a);
-        let len = n.length();
-        if len <= 1e-12 * size * size {
-            continue; // degenerate triangle: no plane
-        }
-        let n = n / len;
-        let d = n.dot(a);
-        if !planes
-            .iter()
-            .any(|&(m, e)| (m - n).length() < 1e-6 && (e - d).abs() < tol)
-        {
-            planes.push((n, d));
-        }
-    }
+    let corners = |t: &[u32; 3]| (p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
+
+    // (1) Outward faces.
+    let volume: f64 = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let (a, b, c) = corners(t);
+            a.dot(b.cross(c)) / 6.0
+        })
+        .sum();
     if volume <= 0.0 {
         return Err(format!(
             "its triangles enclose a volume of {volume:.3e}: a convex medium mesh must be closed with outward (counter-clockwise) faces"
         ));
     }
-    for (k, &(n, d)) in planes.iter().enumerate() {
-        for (i, v) in p.iter().enumerate() {
-            let out = n.dot(*v) - d;
+    // Each triangle's plane; None for slivers too thin to give one.
+    let planes: Vec<Option<(DVec3, f64)>> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let (a, b, c) = corners(t);
+            let n = (b - a).cross(c - a);
+            let len = n.length();
+            (len > 1e-12 * size * size).then(|| {
+                let n = n / len;
+                (n, n.dot(a))
+            })
+        })
+        .collect();
+
+    // (2) and (3): the centroid is inside every plane and the surface winds once around it.
+    let mut used = vec![false; p.len()];
+    for t in &mesh.triangles {
+        for &i in t {
+            used[i as usize] = true;
+        }
+    }
+    let (sum, count) = p
+        .iter()
+        .zip(&used)
+        .filter(|(_, u)| **u)
+        .fold((DVec3::ZERO, 0.0), |(s, n), (v, _)| (s + *v, n + 1.0));
+    let centre = sum / count;
+    let mut solid_angle = 0.0;
+    for (k, t) in mesh.triangles.iter().enumerate() {
+        if let Some((n, d)) = planes[k]
+            && n.dot(centre) - d >= 0.0
+        {
+            return Err(format!(
+                "it is not convex: the centroid of its vertices lies outside the plane of triangle {k}"
+            ));
+        }
+        // Van Oosterom & Strackee (1983): tan(Ω/2) = a·(b×c) / (|a||b||c| + (a·b)|c| +
+        // (a·c)|b| + (b·c)|a|), a, b, c the corners relative to the centre.
+        let (a, b, c) = corners(t);
+        let (a, b, c) = (a - centre, b - centre, c - centre);
+        let (la, lb, lc) = (a.length(), b.length(), c.length());
+        let denominator = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+        solid_angle += 2.0 * a.dot(b.cross(c)).atan2(denominator);
+    }
+    let winding = solid_angle / (4.0 * std::f64::consts::PI);
+    if (winding - 1.0).abs() > 0.25 {
+        return Err(format!(
+            "it is not convex: it winds {winding:.2} times around the centroid of its vertices (once for a convex surface)"
+        ));
+    }
+
+    // (4) Every edge convex, and coplanar neighbours merged (union-find over edges).
+    let mut parent: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
+    fn root(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            parent[i as usize] = parent[parent[i as usize] as usize];
+            i = parent[i as usize];
+        }
+        i
+    }
+    for (h, &twin) in topology.twin.iter().enumerate() {
+        let h = h as u32;
+        if twin == geometry::NO_TWIN || twin < h {
+            continue;
+        }
+        let (t, u) = ((h / 3) as usize, (twin / 3) as usize);
+        let edge = geometry::Topology::half_edge_vertices(&mesh, h);
+        for (a, b) in [(t, u), (u, t)] {
+            let Some((n, d)) = planes[a] else { continue };
+            let far = mesh.triangles[b]
+                .iter()
+                .copied()
+                .find(|v| !edge.contains(v))
+                .unwrap_or(edge[0]);
+            let out = n.dot(p[far as usize]) - d;
             if out > tol {
                 return Err(format!(
-                    "it is not convex: vertex {i} lies {out:.3e} outside face plane {k} (tolerance {tol:.1e})"
+                    "it is not convex: vertex {far} lies {out:.3e} outside the plane of triangle {a}, its neighbour across the edge {}-{} (tolerance {tol:.1e})",
+                    edge[0], edge[1]
                 ));
             }
         }
+        if let (Some((n, d)), Some((m, e))) = (planes[t], planes[u])
+            && (m - n).length() < 1e-6
+            && (e - d).abs() < tol
+        {
+            let (rt, ru) = (root(&mut parent, t as u32), root(&mut parent, u as u32));
+            parent[rt.max(ru) as usize] = rt.min(ru);
+        }
     }
-    Ok(planes)
+    let mut out = Vec::new();
+    let mut emitted = vec![false; mesh.triangles.len()];
+    for (k, plane) in planes.iter().enumerate() {
+        let Some(plane) = plane else { continue };
+        let r = root(&mut parent, k as u32) as usize;
+        if !emitted[r] {
+            emitted[r] = true;
+            out.push(*plane);
+        }
+    }
+    if out.len() as u64 > max_planes {
+        return Err(OverBudget {
+            name: "medium-faces",
+            asked: out.len() as u64,
+            limit: max_planes,
+            what: "distinct face planes",
+        }
+        .to_string());
+    }
+    Ok(out)
 }

@@ -96,8 +96,8 @@ pub struct Light {
 /// Why spot-light parameters are not acceptable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpotError {
-    /// `cone_angle` is not in (0°, 85°].
-    #[error("cone half-angle {0}° is not within (0°, 85°]")]
+    /// `cone_angle` is not in [[`Spot::MIN_CONE_ANGLE`], 85°].
+    #[error("cone half-angle {0}° is not within [0.1°, 85°]")]
     ConeAngle(f64),
     /// `soft_edge` is not in [0°, cone_angle].
     #[error("soft edge {soft_edge}° is not within [0°, cone_angle = {cone_angle}°]")]
@@ -138,6 +138,11 @@ impl Spot {
     pub const APEX_BEHIND: f64 = 0.05;
     /// Default length of the open-cone caster, metres.
     pub const DEFAULT_CONE_LENGTH: f64 = 0.2;
+    /// The narrowest cone half-angle, degrees. The renderers test the cone in f32, where
+    /// 1 − cos θ ≈ θ²/2 falls below the spacing of f32 near 1 (6e-8) at θ ≈ 0.02°; at 1e-5°
+    /// and below the three renderers leaked light and disagreed (issue 12). 0.1° leaves a
+    /// factor of 25 in 1 − cos θ.
+    pub const MIN_CONE_ANGLE: f64 = 0.1;
     /// Default number of sides of the open-cone caster (the paper's Fig. 7).
     pub const DEFAULT_CONE_SEGMENTS: u32 = 32;
 
@@ -151,7 +156,7 @@ impl Spot {
         cone_length: f64,
         cone_segments: u32,
     ) -> Result<Spot, SpotError> {
-        if !(cone_angle_deg > 0.0 && cone_angle_deg <= 85.0) {
+        if !(Spot::MIN_CONE_ANGLE..=85.0).contains(&cone_angle_deg) {
             return Err(SpotError::ConeAngle(cone_angle_deg));
         }
         if !(soft_edge_deg >= 0.0 && soft_edge_deg <= cone_angle_deg) {

@@ -373,7 +373,7 @@ fn light_errors() {
     let e = load(&format!(
         "{CAMERA}\n[[lights]]\ntype = \"spot\"\nposition = [0, 3, 0]\nintensity = [1, 1, 1]\ndirection = [0, -1, 0]\ncone_angle = 95\n"
     ));
-    check(&e, 10, 14, Some("lights[0].cone_angle"), &["(0, 85]"]);
+    check(&e, 10, 14, Some("lights[0].cone_angle"), &["[0.1, 85]"]);
     let e = load(&format!(
         "{CAMERA}\n[[lights]]\ntype = \"spot\"\nposition = [0, 3, 0]\nintensity = [1, 1, 1]\ndirection = [0, -1, 0]\ncone_angle = 20\nsoft_edge = 25\n"
     ));

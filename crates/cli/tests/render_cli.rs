@@ -319,3 +319,88 @@ fn options_for_another_renderer_are_named_as_unused() {
         assert!(out_png.exists());
     }
 }
+
+/// Issue 12's budgets through the CLI: `--limit` raises one, names it when it is exceeded, and
+/// refuses a name that is not a budget; each refusal comes before any rendering.
+#[test]
+fn budgets_are_named_and_raised_with_limit() {
+    let fails_with = |args: &[&str], needle: &str| {
+        let out = bin()
+            .args(args)
+            .current_dir(std::env::temp_dir())
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(needle),
+            "{args:?}: stderr lacks '{needle}':\n{err}"
+        );
+    };
+    let out = temp("budget.exr");
+    let out = out.to_str().unwrap();
+    // 64 × 48 pixels × 4 spp = 12288 samples: one under the budget is refused, at it renders.
+    fails_with(
+        &[
+            "reference",
+            "sphere-spot",
+            "--size",
+            "64x48",
+            "--spp",
+            "4",
+            "-o",
+            out,
+            "--limit",
+            "samples=12287",
+        ],
+        "--limit samples=12288",
+    );
+    run_ok(bin().args([
+        "reference",
+        "sphere-spot",
+        "--size",
+        "64x48",
+        "--spp",
+        "4",
+        "-o",
+        out,
+        "--limit",
+        "samples=12288",
+    ]));
+    assert!(std::fs::metadata(out).unwrap().len() > 0);
+    fails_with(
+        &[
+            "render",
+            "sphere-spot",
+            "--size",
+            "64x48",
+            "-o",
+            out,
+            "--limit",
+            "pixels=3071",
+        ],
+        "--limit pixels=3072",
+    );
+    fails_with(
+        &["render", "sphere-spot", "-o", out, "--limit", "triangles=5"],
+        "not a budget",
+    );
+    // A scene file asking for a 100000² image is refused at its key, with the flag.
+    let scene = temp("huge.toml");
+    std::fs::write(
+        &scene,
+        "[camera]\nposition = [0, 1, 5]\nlook_at = [0, 1, 0]\nresolution = [100000, 100000]\n",
+    )
+    .unwrap();
+    fails_with(
+        &[
+            "render",
+            scene.to_str().unwrap(),
+            "--renderer",
+            "cpu",
+            "-o",
+            out,
+        ],
+        "camera.resolution",
+    );
+}

@@ -1,7 +1,10 @@
 //! Ray queries against triangles through a bounding volume hierarchy.
 //!
-//! The hierarchy is `obvhs`'s compressed wide BVH (CWBVH, Ylitie et al. 2017), built with its
-//! PLOC builder (Meister & Bittner 2018); why this library: docs/architecture.md §8.
+//! The hierarchy is `obvhs`'s compressed wide BVH (CWBVH, Ylitie et al. 2017), converted by
+//! obvhs from a binary tree built here with binned SAH (Wald 2007: 16 bins per axis, a median
+//! split where SAH finds none or the tree grows deeper than 2 log₂ n + 8), O(n log n) with a
+//! bounded depth; why this library: docs/architecture.md §8. obvhs's own PLOC builder was
+//! replaced for issue 12 (see [`TriangleBvh::new`]).
 //!
 //! Traversal runs in f32 (the library's node format), on a ray that starts a little behind the
 //! query origin (see `TraversalRay`: obvhs 0.3 skips boxes within 1e−4 of the traversal origin);
@@ -157,24 +160,21 @@ impl TriangleBvh {
                 })
             })
             .collect();
-        // The obvhs boundary. obvhs 0.3.3 can fail on meshes that pass `Mesh::check`: its f32
-        // surface areas overflow for extents above ~1.8e19 (an index out of bounds in
-        // bvh2_to_cwbvh.rs; the scene-scale range keeps scenes far from it), and its PLOC
-        // builder makes trees deeper than its fixed 32-entry traversal stack for long thin
-        // slivers (a UV sphere of 16384 segments): debug builds assert (cwbvh/mod.rs:791),
-        // release builds would silently skip nodes (faststack.rs clamps the stack index) and
-        // miss hits. Both become an error here, never a panic or a wrong image.
-        let mut build_time = std::time::Duration::ZERO;
+        // The obvhs boundary. The binary tree is built here (binned SAH, O(n log n), depth
+        // bounded); obvhs 0.3.3 compresses it into its wide BVH. Its own PLOC builder was
+        // measured super-linear on long thin triangles (a UV sphere of 8192 segments, 246k
+        // triangles: 1.4 s, against 0.37 s at half the count) and made trees deeper than its
+        // fixed 32-entry traversal stack at 16384 segments: debug builds asserted
+        // (cwbvh/mod.rs:791), release builds would have skipped nodes (faststack.rs clamps
+        // the stack index) and missed hits. The conversion still runs behind catch_unwind and
+        // the depth is checked: an error, never a panic or a wrong image.
+        let bvh2 = build_bvh2(&boxes);
         let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            obvhs::cwbvh::builder::build_cwbvh(
-                &boxes,
-                obvhs::BvhBuildParams::medium_build(),
-                &mut build_time,
-            )
+            obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh(&bvh2, 3, true, false)
         }));
         let bvh = built.map_err(|payload| MeshDataError::Bvh {
             problem: format!(
-                "the obvhs BVH builder failed ({})",
+                "the obvhs BVH conversion failed ({})",
                 payload
                     .downcast_ref::<String>()
                     .map(String::as_str)
@@ -186,7 +186,7 @@ impl TriangleBvh {
         if depth >= OBVHS_STACK_DEPTH {
             return Err(MeshDataError::Bvh {
                 problem: format!(
-                    "the obvhs BVH builder made a tree {depth} levels deep for {} triangles; its traversal holds {OBVHS_STACK_DEPTH} (long thin triangles cause this: use fewer segments, or split the mesh)",
+                    "the BVH is {depth} levels deep for {} triangles; the obvhs traversal holds {OBVHS_STACK_DEPTH}",
                     corners.len()
                 ),
             });
@@ -310,6 +310,123 @@ impl TriangleBvh {
     }
 }
 
+/// Bins per axis of the SAH split search.
+const SAH_BINS: usize = 16;
+
+/// A binary BVH over `boxes` by binned SAH (one primitive per leaf; obvhs's conversion groups
+/// up to 3 per wide leaf by its cost model). Children of a node sit at `first_index` and
+/// `first_index + 1`, the root at 0, as obvhs's `Bvh2` expects. Each level partitions in
+/// place, so the build is O(n log n); past depth 2 log₂ n + 8 every split is at the median,
+/// so the depth stays below 3 log₂ n + 9 for any input.
+fn build_bvh2(boxes: &[PaddedBox]) -> obvhs::bvh2::Bvh2 {
+    use obvhs::aabb::Aabb;
+    use obvhs::bvh2::node::Bvh2Node;
+    let n = boxes.len();
+    let centre: Vec<Vec3A> = boxes.iter().map(|b| b.0.center()).collect();
+    let mut index: Vec<u32> = (0..n as u32).collect();
+    let mut nodes = vec![Bvh2Node::default(); (2 * n).saturating_sub(1).max(1)];
+    let mut next = 1usize;
+    let median_after = 2 * (usize::BITS - n.max(1).leading_zeros()) as usize + 8;
+    let mut stack = vec![(0usize, 0usize, n, 0usize)];
+    while let Some((node, start, end, depth)) = stack.pop() {
+        let mut bounds = Aabb::empty();
+        let mut centres = Aabb::empty();
+        for &i in &index[start..end] {
+            bounds = bounds.union(&boxes[i as usize].0);
+            centres.extend(centre[i as usize]);
+        }
+        if end - start == 1 {
+            nodes[node] = Bvh2Node::new(bounds, 1, start as u32);
+            continue;
+        }
+        let extent = centres.max - centres.min;
+        let bin_of = |c: Vec3A, axis: usize| {
+            let f = (c[axis] - centres.min[axis]) / extent[axis] * SAH_BINS as f32;
+            (f.max(0.0) as usize).min(SAH_BINS - 1)
+        };
+        // The SAH split: the axis and bin boundary of least cost, area × count each side.
+        let mut best: Option<(f32, usize, usize)> = None;
+        if depth < median_after {
+            for axis in 0..3 {
+                if extent[axis].is_nan() || extent[axis] <= 0.0 {
+                    continue;
+                }
+                let mut count = [0u32; SAH_BINS];
+                let mut bin_box = [Aabb::empty(); SAH_BINS];
+                for &i in &index[start..end] {
+                    let b = bin_of(centre[i as usize], axis);
+                    count[b] += 1;
+                    bin_box[b] = bin_box[b].union(&boxes[i as usize].0);
+                }
+                let mut right_area = [0f32; SAH_BINS];
+                let (mut acc, mut acc_count) = (Aabb::empty(), 0u32);
+                let mut right_count = [0u32; SAH_BINS];
+                for b in (1..SAH_BINS).rev() {
+                    acc = acc.union(&bin_box[b]);
+                    acc_count += count[b];
+                    right_area[b] = acc.half_area();
+                    right_count[b] = acc_count;
+                }
+                let (mut left, mut left_count) = (Aabb::empty(), 0u32);
+                for split in 1..SAH_BINS {
+                    left = left.union(&bin_box[split - 1]);
+                    left_count += count[split - 1];
+                    if left_count == 0 || right_count[split] == 0 {
+                        continue;
+                    }
+                    let cost = left.half_area() * left_count as f32
+                        + right_area[split] * right_count[split] as f32;
+                    if cost.is_finite() && best.is_none_or(|(c, _, _)| cost < c) {
+                        best = Some((cost, axis, split));
+                    }
+                }
+            }
+        }
+        let mid = match best {
+            Some((_, axis, split)) => {
+                // Partition in place: bins below `split` to the left.
+                let (mut a, mut b) = (start, end);
+                while a < b {
+                    if bin_of(centre[index[a] as usize], axis) < split {
+                        a += 1;
+                    } else {
+                        b -= 1;
+                        index.swap(a, b);
+                    }
+                }
+                a
+            }
+            None => {
+                // No SAH split (every centre equal, or the depth bound): halve at the median
+                // of the widest centre axis.
+                let axis = if extent.x >= extent.y && extent.x >= extent.z {
+                    0
+                } else if extent.y >= extent.z {
+                    1
+                } else {
+                    2
+                };
+                let mid = start + (end - start) / 2;
+                index[start..end].select_nth_unstable_by(mid - start, |&p, &q| {
+                    centre[p as usize][axis].total_cmp(&centre[q as usize][axis])
+                });
+                mid
+            }
+        };
+        let left = next;
+        next += 2;
+        nodes[node] = Bvh2Node::new(bounds, 0, left as u32);
+        stack.push((left, start, mid, depth + 1));
+        stack.push((left + 1, mid, end, depth + 1));
+    }
+    nodes.truncate(next);
+    obvhs::bvh2::Bvh2 {
+        nodes,
+        primitive_indices: index,
+        ..Default::default()
+    }
+}
+
 /// The fixed traversal stack of obvhs 0.3's CWBVH (`TRAVERSAL_STACK_SIZE`, cwbvh/mod.rs): a
 /// tree must be less deep than this for its traversal to visit every node.
 pub const OBVHS_STACK_DEPTH: u32 = 32;
@@ -339,20 +456,45 @@ mod tests {
 
     fn assert_sync<T: Sync + Send>() {}
 
-    /// Issue 12: a UV sphere of 16384 segments made obvhs build a tree deeper than its
-    /// 32-entry traversal stack: debug builds panicked inside obvhs, release builds would
-    /// have missed hits. It is an error now, and ordinary meshes stay well below the limit.
+    /// Issue 12: a UV sphere of 16384 segments (491 520 long thin triangles) made obvhs's
+    /// PLOC builder produce a tree deeper than its 32-entry traversal stack (a panic in
+    /// debug builds, missed hits in release) after super-linear build time. The binned-SAH
+    /// tree stays shallow, and rays through it hit the sphere where they should.
     #[test]
-    fn a_tree_too_deep_for_obvhs_is_an_error_not_a_panic() {
+    fn long_thin_triangles_give_a_shallow_tree_that_finds_every_hit() {
         let ordinary = crate::primitives::uv_sphere(1.0, 64, 32).unwrap();
         let depth = TriangleBvh::new(&ordinary).unwrap().depth();
         assert!((2..OBVHS_STACK_DEPTH / 2).contains(&depth), "{depth}");
         let slivers = crate::primitives::uv_sphere(1.0, 16384, 16).unwrap();
-        let Err(e) = TriangleBvh::new(&slivers) else {
-            panic!("a tree too deep for obvhs must be an error");
-        };
-        assert!(matches!(e, MeshDataError::Bvh { .. }), "{e}");
-        assert!(e.to_string().contains("obvhs"), "{e}");
+        let t0 = std::time::Instant::now();
+        let bvh = TriangleBvh::new(&slivers).unwrap();
+        println!(
+            "{} triangles: built in {:.3} s, depth {}",
+            slivers.triangles.len(),
+            t0.elapsed().as_secs_f64(),
+            bvh.depth()
+        );
+        assert!(bvh.depth() < OBVHS_STACK_DEPTH, "{}", bvh.depth());
+        // Rays from 3 units out towards the centre, on a spiral of directions: the sphere is
+        // hit at t = 3 − r, r within the tessellation's sagitta of 1 (16 rings: 1 − cos(π/32)
+        // ≈ 4.8e-3 at worst, plus the padding's f32 rounding).
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        for _ in 0..2000 {
+            let d = loop {
+                let v = DVec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                );
+                if v.length_squared() > 1e-3 && v.length_squared() <= 1.0 {
+                    break v.normalize();
+                }
+            };
+            let hit = bvh
+                .closest_hit(3.0 * d, -d, 0.0, f64::INFINITY)
+                .unwrap_or_else(|| panic!("the ray along {d} misses the sphere"));
+            assert!((hit.t - 2.0).abs() <= 5e-3, "t = {} along {d}", hit.t);
+        }
     }
 
     #[test]

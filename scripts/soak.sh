@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Soak test (issue 12): does memory stay flat over a long run?
 #
-#   1. `animate` FRAMES frames (default 10 000) at 64x48 with the GPU renderer;
+#   1. `animate` FRAMES frames (default 10 000) at 64x48 with the GPU renderer, of two-pens
+#      (looping: casters move every frame, so silhouettes and planes are rebuilt each frame);
 #   2. the viewer for FRAMES frames at 64x48 under Xvfb (its own, unless DISPLAY is set).
 #
 # Each process's resident set (VmRSS, which on lavapipe also holds the "GPU" memory: its
@@ -9,13 +10,13 @@
 # are warm-up; the growth is the mean of the last 10% minus the mean of the 10% after warm-up.
 # The run passes when the growth is at most 2 MB for both. Not a CI test: it takes minutes.
 #
-#   BIN=target/release/crepuscular FRAMES=10000 SCENE=sliding-sphere bash scripts/soak.sh
+#   BIN=target/release/crepuscular FRAMES=10000 SCENE=two-pens bash scripts/soak.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 BIN=${BIN:-target/release/crepuscular}
 FRAMES=${FRAMES:-10000}
-SCENE=${SCENE:-sliding-sphere}
+SCENE=${SCENE:-two-pens}
 SIZE=${SIZE:-64x48}
 LIMIT_KB=${LIMIT_KB:-2048}
 if [ ! -x "$BIN" ]; then

@@ -66,6 +66,14 @@ pub enum MeshError {
         /// What `gltf` reported.
         source: gltf::Error,
     },
+    /// A glTF file the gltf crate cannot check (its validator failed on it).
+    #[error("{}: invalid glTF file: {problem}", .path.display())]
+    GltfInvalid {
+        /// The file.
+        path: PathBuf,
+        /// What is known of the problem.
+        problem: String,
+    },
     /// A GLB header whose length field is inconsistent with the file (truncated file).
     #[error("{}: GLB header says {declared} bytes, but the file has {actual} bytes (truncated file?)", .path.display())]
     GlbLength {
@@ -530,10 +538,44 @@ pub fn parse_gltf(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
             });
         }
     }
-    gltf::Gltf::from_slice(bytes).map_err(|source| MeshError::Gltf {
+    let gltf_error = |source| MeshError::Gltf {
         path: path.to_owned(),
         source,
-    })
+    };
+    // gltf-json 1.4.1's validator indexes `accessors` with a primitive's POSITION before it
+    // checks the index (src/mesh.rs:151: index out of bounds), so a POSITION naming a missing
+    // accessor panicked inside `Gltf::from_slice` (found by fuzzing, issue 12). Parse without
+    // validation first and refuse that case, then validate; anything else the validator might
+    // still panic on is contained here and reported as an invalid file.
+    let unvalidated = gltf::Gltf::from_slice_without_validation(bytes).map_err(gltf_error)?;
+    let accessors = unvalidated.document.as_json().accessors.len();
+    for (m, mesh) in unvalidated.document.as_json().meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &primitive.attributes {
+                if index.value() >= accessors {
+                    return Err(MeshError::GltfPrimitive {
+                        path: path.to_owned(),
+                        mesh: m,
+                        primitive: p,
+                        problem: format!(
+                            "attribute {semantic:?} names accessor {}, but the file has {accessors}",
+                            index.value()
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    drop(unvalidated);
+    match std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes)) {
+        Ok(parsed) => parsed.map_err(gltf_error),
+        Err(_) => Err(MeshError::GltfInvalid {
+            path: path.to_owned(),
+            problem: "the gltf crate's validator failed on it (a bug of gltf-json 1.4; see \
+                      the README's known limitations)"
+                .to_owned(),
+        }),
+    }
 }
 
 /// Refuses buffer URIs that read outside the glTF file's folder tree: absolute paths, any

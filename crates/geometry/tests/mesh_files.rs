@@ -509,3 +509,24 @@ fn gltf_buffer_uris_outside_the_folder_are_refused() {
         1
     );
 }
+
+/// Found by fuzzing (fuzz/regressions/gltf/crash-a7de…): a POSITION naming an accessor that
+/// does not exist panicked inside gltf-json 1.4.1's validator (src/mesh.rs:151). It is refused
+/// before validation, naming the mesh, the primitive and the accessor.
+#[test]
+fn a_position_naming_a_missing_accessor_is_an_error_not_a_panic() {
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY, |j| {
+        j.replace(
+            r#"{"POSITION": 0}, "indices": 1, "mode": 4, "material": 0"#,
+            r#"{"POSITION": 7}, "indices": 1, "mode": 4, "material": 0"#,
+        )
+    });
+    let path = temp_file("missing-accessor.glb", &bytes);
+    let err = load_gltf(&path).unwrap_err();
+    assert_names(&err, &path, "mesh 0 primitive 0: attribute");
+    assert!(
+        err.to_string()
+            .contains("names accessor 7, but the file has 2"),
+        "{err}"
+    );
+}

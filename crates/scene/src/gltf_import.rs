@@ -72,7 +72,15 @@ pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, Sce
         path: path.to_owned(),
         source,
     })?;
-    let doc = gltf::Gltf::from_slice(&bytes).map_err(|e| gltf_error(path, &e))?;
+    let doc = geometry::parse_gltf(path, &bytes).map_err(|e| match &e {
+        MeshError::Gltf { source, .. } => gltf_error(path, source),
+        other => SceneError::Gltf {
+            path: path.to_owned(),
+            line: 0,
+            column: 0,
+            message: other.to_string(),
+        },
+    })?;
 
     let mut notes = Vec::new();
     let mut objects = Vec::new();

@@ -125,6 +125,16 @@ impl World {
                             "analytic renderer",
                         ));
                     }
+                    for l in &frame.lights {
+                        if let Some(w) = c.surrounds(l.position) {
+                            notes.push(geometry::silhouette::surrounded_light_note(
+                                &l.name,
+                                &o.name,
+                                "analytic renderer",
+                                w,
+                            ));
+                        }
+                    }
                     shadow_casters.push((c, o.visible))
                 }
                 Err(e) => notes.push(format!(

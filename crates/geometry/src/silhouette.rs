@@ -119,6 +119,16 @@ pub fn enclosed_light_note(light: &str, object: &str, renderer: &str) -> String 
     )
 }
 
+/// The note a renderer gives for a light that an open caster mostly surrounds
+/// ([`Caster::surrounds`]), with the caster's winding number around it.
+pub fn surrounded_light_note(light: &str, object: &str, renderer: &str, winding: f64) -> String {
+    format!(
+        "light '{light}' is inside the open object '{object}' (winding number {winding:.2}): the \
+         {renderer} draws its shadow only as far as planes from the openings' rims bound it, and \
+         light leaks where the reference renderer is dark"
+    )
+}
+
 impl Caster {
     /// A caster from an object-space mesh and its placement. The mesh must be an edge-manifold,
     /// consistently oriented mesh without degenerate triangles (see [`Topology::validate`]);
@@ -222,6 +232,38 @@ impl Caster {
                 .planes
                 .iter()
                 .all(|&[x, y, z, d]| x * light.x + y * light.y + z * light.z <= d)
+    }
+
+    /// The generalised winding number of the caster's surface around `p`: the solid angles of
+    /// its triangles seen from `p` (Van Oosterom & Strackee 1983), summed and divided by 4π.
+    /// 1 inside and 0 outside a closed outward mesh; between them for an open one, e.g. about
+    /// 0.9 for a light inside the open teapot. O(triangles).
+    pub fn winding_number(&self, p: DVec3) -> f64 {
+        let mut sum = 0.0;
+        for t in 0..self.world.triangles.len() {
+            let [a, b, c] = self.world.corners(t).map(|v| v.as_dvec3() - p);
+            let (la, lb, lc) = (a.length(), b.length(), c.length());
+            let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+            sum += 2.0 * a.dot(b.cross(c)).atan2(den);
+        }
+        sum / (4.0 * std::f64::consts::PI)
+    }
+
+    /// For an open caster (one with boundary edges), its winding number around `light` when
+    /// that is above one half: the mesh mostly surrounds the light (a light inside the open
+    /// teapot), a shadow that planes from its rim cannot bound. `None` for closed casters
+    /// (see [`Caster::encloses`]) and for lights it does not surround.
+    pub fn surrounds(&self, light: DVec3) -> Option<f64> {
+        // A point the surface winds around more than half lies inside its convex hull, so
+        // inside its bounds: the O(n) sum runs only for lights there.
+        let b = self.world.bounds();
+        let inside =
+            (0..3).all(|k| light[k] >= f64::from(b.min[k]) && light[k] <= f64::from(b.max[k]));
+        if self.closed || !inside {
+            return None;
+        }
+        let w = self.winding_number(light);
+        (w.abs() > 0.5).then_some(w)
     }
 
     /// True when the mesh has no boundary edge.

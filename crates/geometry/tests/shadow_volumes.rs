@@ -438,6 +438,39 @@ fn overlapping_volumes_of_several_casters_and_the_view_ray_walk() {
     assert!(walk_checked > 2000, "{walk_checked} walks");
 }
 
+/// Issue 12: a light inside the open teapot was drawn lit by the CPU and GPU renderers while
+/// the reference is dark, with no note. `Caster::surrounds` finds it (the renderers note it):
+/// the teapot's winding number around a point in its body is near 1, outside near 0; closed
+/// casters are left to `encloses`.
+#[test]
+fn an_open_caster_that_surrounds_the_light_is_found() {
+    let mesh = normalized(&asset("teapot-open.obj"));
+    let teapot = Caster::new(&mesh, Mat4::IDENTITY).unwrap();
+    let b = teapot.bounds();
+    let body = (b.min + b.max).as_dvec3() * 0.5;
+    let w = teapot
+        .surrounds(body)
+        .expect("the body's centre is inside the teapot");
+    // Not exactly 1: the lid opening lets some directions out, and the handle and spout pierce
+    // the body (the teapot self-intersects), which adds a little.
+    assert!(w > 0.8 && w < 1.2, "{w}");
+    assert!(
+        teapot
+            .winding_number(body + DVec3::new(0.0, 10.0, 0.0))
+            .abs()
+            < 0.05
+    );
+    assert_eq!(teapot.surrounds(body + DVec3::new(0.0, 10.0, 0.0)), None);
+    let sphere = primitives::uv_sphere(1.0, 16, 8).unwrap();
+    let sphere = Caster::new(&sphere, Mat4::IDENTITY).unwrap();
+    assert!((sphere.winding_number(DVec3::ZERO) - 1.0).abs() < 1e-9);
+    assert_eq!(
+        sphere.surrounds(DVec3::ZERO),
+        None,
+        "closed: encloses() says it"
+    );
+}
+
 #[test]
 fn open_teapot_behaves_as_documented() {
     let mesh = normalized(&asset("teapot-open.obj"));

@@ -481,6 +481,22 @@ impl FrameGeometry {
                         cache.notes.push(note);
                     }
                 }
+                // An open object (not a spot's own cone, which surrounds its light by design)
+                // that mostly surrounds the light.
+                if !caster.is_closed()
+                    && let Some(object) = frame.objects.iter().find(|o| u64::from(o.id.0) == key)
+                    && let Some(w) = caster.surrounds(light.position)
+                {
+                    let note = geometry::silhouette::surrounded_light_note(
+                        &light.name,
+                        &object.name,
+                        "GPU renderer",
+                        w,
+                    );
+                    if !cache.notes.contains(&note) {
+                        cache.notes.push(note);
+                    }
+                }
                 per.push((key, drawn));
             }
             silhouettes.push(per);

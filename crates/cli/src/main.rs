@@ -28,7 +28,7 @@ struct Cli {
     #[arg(long = "limit", global = true, value_name = "NAME=VALUE")]
     limits: Vec<String>,
     /// Let glTF files read buffers outside their own folder (absolute paths, file:// URIs,
-    /// `..` that leaves the folder). Off by default: a scene from elsewhere reads only its
+    /// `..` that leaves the folder). Off by default: a glTF file from elsewhere reads only its
     /// own folder.
     #[arg(long, global = true)]
     allow_outside_paths: bool,

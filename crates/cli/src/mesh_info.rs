@@ -95,10 +95,12 @@ fn load(path: &Path) -> anyhow::Result<Mesh> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
-        Some("obj") => geometry::load_obj(path).map_err(flat),
+        Some("obj") => geometry::load_obj_with(path, &crate::limits().load_options()).map_err(flat),
         Some("gltf") | Some("glb") => {
             let mut mesh = Mesh::default();
-            for part in geometry::load_gltf(path).map_err(flat)? {
+            for part in
+                geometry::load_gltf_with(path, &crate::limits().load_options()).map_err(flat)?
+            {
                 mesh.append(&part.world_mesh());
             }
             Ok(mesh)

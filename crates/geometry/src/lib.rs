@@ -44,7 +44,7 @@ pub use load::{
     GltfMesh, LoadOptions, MeshError, load_gltf, load_gltf_bytes, load_gltf_with, load_obj,
     load_obj_bytes, load_obj_bytes_with, load_obj_with, parse_gltf,
 };
-pub use mesh::{Aabb, MAX_COORDINATE, MIN_LENGTH, Mesh, MeshDataError};
+pub use mesh::{Aabb, MAX_COORDINATE, MAX_WORLD_COORDINATE, MIN_LENGTH, Mesh, MeshDataError};
 pub use primitives::PrimitiveError;
 pub use shadow::{
     Crossing, MeshedPlane, ShadowPlane, plane_crossings, shadow_caps, shadow_planes,

@@ -140,6 +140,8 @@ pub enum MeshError {
 pub struct LoadOptions {
     /// Most triangles of one mesh (an OBJ file, or one glTF primitive).
     pub max_triangles: u64,
+    /// Most triangles of all instances of a glTF file together.
+    pub max_total_triangles: u64,
     /// Most nodes of a glTF file.
     pub max_nodes: u64,
     /// Whether a glTF file may read buffers outside its own folder tree.
@@ -150,6 +152,7 @@ impl Default for LoadOptions {
     fn default() -> LoadOptions {
         LoadOptions {
             max_triangles: 1 << 22,
+            max_total_triangles: 1 << 24,
             max_nodes: 1 << 16,
             allow_outside_paths: false,
         }
@@ -286,11 +289,13 @@ pub fn load_obj_bytes_with(
             }
         }
     }
-    mesh.check().map_err(|problem| MeshError::Data {
-        path: path.to_owned(),
-        part: String::new(),
-        problem,
-    })?;
+    mesh.check()
+        .and_then(|()| mesh.check_within(MAX_COORDINATE))
+        .map_err(|problem| MeshError::Data {
+            path: path.to_owned(),
+            part: String::new(),
+            problem,
+        })?;
     Ok(mesh)
 }
 
@@ -431,9 +436,22 @@ pub fn load_gltf_bytes(
     let mut is_child = vec![false; document.nodes().len()];
     for node in document.nodes() {
         for child in node.children() {
-            is_child[child.index()] = true;
+            // glTF 2.0 §3.5.3: the node hierarchy is a forest, no node has two parents (nor
+            // one parent twice). gltf-json does not check it, and a chain of nodes each
+            // listing the next twice would instance the last 2^n times.
+            if std::mem::replace(&mut is_child[child.index()], true) {
+                return Err(MeshError::GltfInvalid {
+                    path: path.to_owned(),
+                    problem: format!(
+                        "node {} is a child more than once (of node {} or another); glTF node hierarchies must be trees",
+                        child.index(),
+                        node.index()
+                    ),
+                });
+            }
         }
     }
+    let mut total_triangles = 0u64;
     let mut out = Vec::new();
     // Explicit stack instead of recursion: a (validated) glTF node graph is a forest, but a
     // deep one must not overflow the call stack.
@@ -462,7 +480,14 @@ pub fn load_gltf_bytes(
         let world = parent * local;
         if let Some(mesh) = node.mesh() {
             for primitive in mesh.primitives() {
-                let triangles = read_primitive(path, &buffers, &mesh, &primitive, options)?;
+                let triangles = read_primitive(
+                    path,
+                    &buffers,
+                    &mesh,
+                    &primitive,
+                    options,
+                    &mut total_triangles,
+                )?;
                 let problem = |problem: String| MeshError::GltfPrimitive {
                     path: path.to_owned(),
                     mesh: mesh.index(),
@@ -587,10 +612,10 @@ fn check_buffer_uris(
     document: &gltf::Document,
     allow_outside: bool,
 ) -> Result<(), MeshError> {
-    if allow_outside {
-        return Ok(());
-    }
-    let folder = path.parent().unwrap_or(Path::new("."));
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
     for buffer in document.buffers() {
         let gltf::buffer::Source::Uri(uri) = buffer.source() else {
             continue;
@@ -604,6 +629,21 @@ fn check_buffer_uris(
             uri: uri.chars().take(200).collect(),
             why,
         };
+        // gltf unwraps its own percent-decoding (Scheme::parse): a URI that does not decode
+        // to UTF-8 must be refused here, whatever the path rules.
+        if percent_decode(uri).is_none() {
+            return Err(MeshError::GltfInvalid {
+                path: path.to_owned(),
+                problem: format!(
+                    "buffer {}: the URI `{}` is not valid percent-encoded UTF-8",
+                    buffer.index(),
+                    uri.chars().take(200).collect::<String>()
+                ),
+            });
+        }
+        if allow_outside {
+            continue;
+        }
         // A scheme is letters, digits, + - . before the first ':' (RFC 3986 §3.1).
         if let Some((scheme, _)) = uri.split_once(':')
             && !scheme.is_empty()
@@ -665,6 +705,7 @@ fn read_primitive(
     mesh: &gltf::Mesh,
     primitive: &gltf::Primitive,
     options: &LoadOptions,
+    total_triangles: &mut u64,
 ) -> Result<Mesh, MeshError> {
     let problem = |problem: String| MeshError::GltfPrimitive {
         path: path.to_owned(),
@@ -711,6 +752,17 @@ fn read_primitive(
             name: "mesh-triangles",
             asked: triangles,
             limit: options.max_triangles,
+        });
+    }
+    // Every instance of a mesh is read again: the file's total, before it is read.
+    *total_triangles += triangles;
+    if *total_triangles > options.max_total_triangles {
+        return Err(MeshError::OverBudget {
+            path: path.to_owned(),
+            what: "triangles in the glTF file's instances",
+            name: "scene-triangles",
+            asked: *total_triangles,
+            limit: options.max_total_triangles,
         });
     }
     let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(|d| &d.0[..]));
@@ -797,12 +849,23 @@ fn check_accessor(
     };
     let element = accessor.size() as u64;
     let stride = view.stride().map_or(element, |s| s as u64);
+    if stride < element {
+        // gltf's reader asserts stride >= size (a panic in release too, in from_slice).
+        return Err(format!(
+            "{at}: buffer view {} has a byteStride of {stride}, shorter than the {element}-byte element",
+            view.index()
+        ));
+    }
     let count = accessor.count() as u64;
-    let reach = if count == 0 {
-        0
-    } else {
-        accessor.offset() as u64 + stride * (count - 1) + element
-    };
+    if count == 0 {
+        // gltf's reader computes count - 1.
+        return Err(format!("{at} has no elements"));
+    }
+    let reach = stride
+        .checked_mul(count - 1)
+        .and_then(|r| r.checked_add(accessor.offset() as u64))
+        .and_then(|r| r.checked_add(element))
+        .unwrap_or(u64::MAX);
     if reach > view.length() as u64 {
         return Err(format!(
             "{at}: {count} elements reach byte {reach} of buffer view {}, which has {} bytes",
@@ -813,7 +876,7 @@ fn check_accessor(
     let buffer_len = buffers
         .get(view.buffer().index())
         .map_or(0, |d| d.0.len() as u64);
-    if view.offset() as u64 + view.length() as u64 > buffer_len {
+    if (view.offset() as u64).saturating_add(view.length() as u64) > buffer_len {
         return Err(format!(
             "buffer view {} ends at byte {} of buffer {}, which has {buffer_len} bytes",
             view.index(),

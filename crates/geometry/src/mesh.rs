@@ -25,6 +25,11 @@ use glam::{Mat4, Vec3};
 /// anything reaches f32.
 pub const MAX_COORDINATE: f64 = 1.0e6;
 
+/// The bound on placed (world) coordinates: an input coordinate of up to [`MAX_COORDINATE`]
+/// plus a mesh's reach of up to 2·[`MAX_COORDINATE`] (a scaled mesh, a spot's cone), with
+/// room to spare. [`Mesh::check`] holds every mesh to it.
+pub const MAX_WORLD_COORDINATE: f64 = 4.0e6;
+
 /// The smallest size, radius or scale the scene loader accepts (see [`MAX_COORDINATE`]): f32
 /// surface areas of smaller triangles underflow towards the subnormals.
 pub const MIN_LENGTH: f64 = 1.0e-6;
@@ -66,12 +71,14 @@ pub enum MeshDataError {
         /// Its z coordinate.
         z: f32,
     },
-    /// A vertex lies outside the scene-scale range ±[`MAX_COORDINATE`].
+    /// A vertex lies outside the scene-scale range (±[`MAX_COORDINATE`] for a mesh from a
+    /// file, ±[`MAX_WORLD_COORDINATE`] for a placed one).
     #[error(
-        "vertex {vertex} at ({x}, {y}, {z}) lies outside the scene-scale range: every coordinate must be within ±{max:e} (rescale the mesh)",
-        max = MAX_COORDINATE
+        "vertex {vertex} at ({x}, {y}, {z}) lies outside the scene-scale range: every coordinate must be within ±{limit:e} (rescale the mesh)"
     )]
     OutOfRange {
+        /// The bound that was exceeded.
+        limit: f64,
         /// Index of the offending vertex.
         vertex: u32,
         /// Its x coordinate.
@@ -112,7 +119,8 @@ impl Mesh {
     }
 
     /// Checks that the mesh has at least one triangle, that every index is in range and that
-    /// every position is finite and within the scene-scale range ±[`MAX_COORDINATE`]. Returns the first problem found.
+    /// every position is finite and within the world's bound ±[`MAX_WORLD_COORDINATE`] (the
+    /// loaders hold meshes from files to ±[`MAX_COORDINATE`] with [`Mesh::check_within`]). Returns the first problem found.
     pub fn check(&self) -> Result<(), MeshDataError> {
         if self.positions.len() >= u32::MAX as usize {
             return Err(MeshDataError::TooLarge {
@@ -138,8 +146,9 @@ impl Mesh {
                     z: p.z,
                 });
             }
-            if p.abs().max_element() > MAX_COORDINATE as f32 {
+            if p.abs().max_element() > MAX_WORLD_COORDINATE as f32 {
                 return Err(MeshDataError::OutOfRange {
+                    limit: MAX_WORLD_COORDINATE,
                     vertex: vertex as u32,
                     x: p.x,
                     y: p.y,
@@ -154,6 +163,22 @@ impl Mesh {
                     triangle: triangle as u32,
                     index,
                     vertex_count,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that every position lies within ±`limit` (after [`Mesh::check`]).
+    pub fn check_within(&self, limit: f64) -> Result<(), MeshDataError> {
+        for (vertex, p) in self.positions.iter().enumerate() {
+            if p.is_nan() || f64::from(p.abs().max_element()) > limit {
+                return Err(MeshDataError::OutOfRange {
+                    limit,
+                    vertex: vertex as u32,
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
                 });
             }
         }

@@ -530,3 +530,90 @@ fn a_position_naming_a_missing_accessor_is_an_error_not_a_panic() {
         "{err}"
     );
 }
+
+/// From review: a byteStride shorter than the element, an accessor of no elements, a node
+/// listed as a child twice (2^n instances from a chain) and a file whose instances add up past
+/// the scene budget are all refused before the gltf crate reads anything.
+#[test]
+fn strides_empty_accessors_shared_nodes_and_instance_totals_are_refused() {
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY, |j| {
+        j.replace(
+            r#"{"buffer": 0, "byteOffset": 0, "byteLength": 36}"#,
+            r#"{"buffer": 0, "byteOffset": 0, "byteLength": 36, "byteStride": 4}"#,
+        )
+    });
+    let path = temp_file("stride.glb", &bytes);
+    assert_names(&load_gltf(&path).unwrap_err(), &path, "byteStride of 4");
+
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY, |j| {
+        j.replace(
+            r#""count": 3, "type": "SCALAR""#,
+            r#""count": 0, "type": "SCALAR""#,
+        )
+    });
+    let path = temp_file("empty.glb", &bytes);
+    assert_names(&load_gltf(&path).unwrap_err(), &path, "has no elements");
+
+    let chain: Vec<String> = (0..30)
+        .map(|i| {
+            if i < 29 {
+                format!(r#"{{"children": [{}, {}]}}"#, i + 1, i + 1)
+            } else {
+                r#"{"mesh": 0}"#.to_string()
+            }
+        })
+        .collect();
+    let nodes = format!(r#""nodes": [{}]"#, chain.join(", "));
+    let bytes = triangle_file_edited(&TRIANGLE, &[0, 1, 2], 4, &nodes, |j| {
+        j.replace("[0, 2]}]", "[0]}]")
+    });
+    let path = temp_file("dag.glb", &bytes);
+    assert_names(
+        &load_gltf(&path).unwrap_err(),
+        &path,
+        "node 1 is a child more than once",
+    );
+
+    // Two instances (child, plain) of a two-primitive mesh of one triangle each: 4 in all.
+    let path = temp_file(
+        "instances.glb",
+        &triangle_file(&TRIANGLE, &[0, 1, 2], 4, HIERARCHY),
+    );
+    let total = |n: u64| LoadOptions {
+        max_total_triangles: n,
+        ..LoadOptions::default()
+    };
+    assert!(
+        load_gltf_with(&path, &total(4)).is_ok(),
+        "2 instances x 2 primitives"
+    );
+    assert_names(
+        &load_gltf_with(&path, &total(3)).unwrap_err(),
+        &path,
+        "--limit scene-triangles=4",
+    );
+}
+
+/// A URI that is not valid percent-encoded UTF-8 made gltf unwrap inside `import_buffers`,
+/// with `--allow-outside-paths` too.
+#[test]
+fn a_bad_percent_escape_is_refused_even_when_outside_paths_are_allowed() {
+    let json = r#"{"asset": {"version": "2.0"}, "nodes": [{"mesh": 0}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+  "buffers": [{"byteLength": 36, "uri": "%ff.bin"}],
+  "bufferViews": [{"buffer": 0, "byteLength": 36}],
+  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+    "min": [0, 0, 0], "max": [1, 1, 0]}]}"#;
+    let path = temp_file("escape.gltf", json.as_bytes());
+    let allowed = LoadOptions {
+        allow_outside_paths: true,
+        ..LoadOptions::default()
+    };
+    for options in [LoadOptions::default(), allowed] {
+        assert_names(
+            &load_gltf_with(&path, &options).unwrap_err(),
+            &path,
+            "not valid percent-encoded UTF-8",
+        );
+    }
+}

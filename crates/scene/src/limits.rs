@@ -129,6 +129,10 @@ impl Limits {
                     .map_err(|_| format!("`{assignment}`: image-side must fit in 32 bits"))?
             }
             "pixels" => self.pixels = v,
+            // Meshes index triangles with u32 (and generated ones count them in u32).
+            "mesh-triangles" if v > 1 << 30 => {
+                return Err(format!("`{assignment}`: mesh-triangles is at most 2^30"));
+            }
             "mesh-triangles" => self.mesh_triangles = v,
             "scene-triangles" => self.scene_triangles = v,
             "medium-faces" => self.medium_faces = v,
@@ -192,6 +196,7 @@ impl Limits {
     pub fn load_options(&self) -> geometry::LoadOptions {
         geometry::LoadOptions {
             max_triangles: self.mesh_triangles,
+            max_total_triangles: self.scene_triangles,
             max_nodes: self.nodes,
             allow_outside_paths: self.allow_outside_paths,
         }

@@ -631,6 +631,24 @@ impl Cx<'_, '_> {
                     Spot::DEFAULT_CONE_SEGMENTS,
                     3,
                 )?;
+                // The cone caster reaches cone_length / cos(angle) / cos(π / segments) from
+                // the light (its rim circumscribes the cone): a length of the scene-scale range.
+                let reach = cone_length
+                    / cone_angle.to_radians().cos()
+                    / (std::f64::consts::PI / f64::from(cone_segments)).cos();
+                if reach > 2.0 * MAX_COORDINATE {
+                    return self.err(
+                        &f.key("cone_length"),
+                        format!(
+                            "the spot's cone caster reaches {reach:e} scene units from the light, outside the scene-scale range (at most {:e}; see docs/scene-format.md, \"Ranges and budgets\")",
+                            2.0 * MAX_COORDINATE
+                        ),
+                    );
+                }
+                // Its triangles count towards the scene's.
+                self.triangles
+                    .set(self.triangles.get() + u64::from(cone_segments));
+                self.budget(f, self.limits.check_scene(self.triangles.get()))?;
                 let direction = match direction_track {
                     Some((p, tf)) => self.track(&p, tf, |p, v| self.direction(p, v))?,
                     None => Track::constant(direction),
@@ -1014,7 +1032,9 @@ impl Cx<'_, '_> {
 /// convex. Edges and the centroid test carry a tolerance of 1e-5 of the mesh's size (f32
 /// positions carry a relative rounding of 6e-8; meshes from files are rarely better than 1e-6
 /// flat). Coplanar neighbours (normals within 1e-6, offsets within the tolerance) share one
-/// plane; more distinct planes than `max_planes` (the `medium-faces` budget) is an error.
+/// plane; more distinct planes than `max_planes` (the `medium-faces` budget) is an error. Where
+/// planes × vertices is at most 5e7, every plane is also tested against every vertex, so that
+/// the per-edge tolerance cannot add up over a shallow, finely tessellated dent.
 pub(crate) fn convex_planes(mesh: &Mesh, max_planes: u64) -> Result<Vec<(DVec3, f64)>, String> {
     if mesh.triangles.is_empty() {
         return Err("the mesh has no triangles".into());
@@ -1028,8 +1048,18 @@ pub(crate) fn convex_planes(mesh: &Mesh, max_planes: u64) -> Result<Vec<(DVec3, 
         format!("a convex medium mesh must be one closed, consistently oriented surface: {e}")
     })?;
     let p: Vec<DVec3> = mesh.positions.iter().map(|v| v.as_dvec3()).collect();
-    let bounds = mesh.bounds();
-    let size = f64::from((bounds.max - bounds.min).length()).max(f64::MIN_POSITIVE);
+    // Vertices no triangle uses take no part (a stray one must not widen the tolerance).
+    let mut used = vec![false; p.len()];
+    for t in &mesh.triangles {
+        for &i in t {
+            used[i as usize] = true;
+        }
+    }
+    let (lo, hi) = p.iter().zip(&used).filter(|(_, u)| **u).fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), (v, _)| (lo.min(*v), hi.max(*v)),
+    );
+    let size = (hi - lo).length().max(f64::MIN_POSITIVE);
     let tol = 1e-5 * size;
     let corners = |t: &[u32; 3]| (p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
 
@@ -1063,12 +1093,6 @@ pub(crate) fn convex_planes(mesh: &Mesh, max_planes: u64) -> Result<Vec<(DVec3, 
         .collect();
 
     // (2) and (3): the centroid is inside every plane and the surface winds once around it.
-    let mut used = vec![false; p.len()];
-    for t in &mesh.triangles {
-        for &i in t {
-            used[i as usize] = true;
-        }
-    }
     let (sum, count) = p
         .iter()
         .zip(&used)
@@ -1146,6 +1170,22 @@ pub(crate) fn convex_planes(mesh: &Mesh, max_planes: u64) -> Result<Vec<(DVec3, 
         if !emitted[r] {
             emitted[r] = true;
             out.push(*plane);
+        }
+    }
+    // The edge test's tolerance can add up over a finely tessellated, shallow dent. Where it
+    // is affordable (up to 5e7 plane-vertex tests, milliseconds), every merged plane is also
+    // tested against every vertex, the old global test; beyond that the local tests stand.
+    let used_count = used.iter().filter(|u| **u).count();
+    if (out.len() as u64) * (used_count as u64) <= 50_000_000 {
+        for (k, &(n, d)) in out.iter().enumerate() {
+            for (i, v) in p.iter().enumerate().filter(|(i, _)| used[*i]) {
+                let outside = n.dot(*v) - d;
+                if outside > tol {
+                    return Err(format!(
+                        "it is not convex: vertex {i} lies {outside:.3e} outside face plane {k} (tolerance {tol:.1e})"
+                    ));
+                }
+            }
         }
     }
     if out.len() as u64 > max_planes {

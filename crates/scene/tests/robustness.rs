@@ -103,6 +103,24 @@ fn p2_a_huge_scale_or_a_far_light_is_a_located_error() {
     error_at(text, 2, "camera.position[2]", &["scene-scale range"]);
 }
 
+/// A spot's cone caster reaches cone_length / cos(angle) / cos(π / segments): at 85° and
+/// 3 segments a length of 1e5 reaches 2.3e6, past the range.
+#[test]
+fn a_spot_cone_reaching_beyond_the_range_is_refused() {
+    let spot = |length: &str| {
+        format!(
+            "{CAMERA}[[lights]]\ntype = \"spot\"\nposition = [0, 3, 0]\nintensity = [1, 1, 1]\ndirection = [0, -1, 0]\ncone_angle = 85\ncone_segments = 3\ncone_length = {length}\n"
+        )
+    };
+    error_at(
+        &spot("1e5"),
+        11,
+        "lights[0].cone_length",
+        &["cone caster reaches"],
+    );
+    assert!(load(&spot("1e4")).is_ok());
+}
+
 /// An OBJ vertex at 1e30 is refused naming the mesh file and the vertex.
 #[test]
 fn p2_a_far_obj_vertex_names_the_file() {

@@ -29,7 +29,7 @@
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
-cd "$here"
+caller=$(pwd)
 
 seconds=60
 runs=""
@@ -41,7 +41,7 @@ while getopts "t:n:o:k:fh" opt; do
     case $opt in
         t) seconds=$OPTARG; runs="" ;;
         n) runs=$OPTARG ;;
-        o) summary=$OPTARG ;;
+        o) case $OPTARG in /*) summary=$OPTARG ;; *) summary="$caller/$OPTARG" ;; esac ;;
         k) restarts=$OPTARG ;;
         f) fork=1 ;;
         h) usage; exit 0 ;;
@@ -49,6 +49,7 @@ while getopts "t:n:o:k:fh" opt; do
     esac
 done
 shift $((OPTIND - 1))
+cd "$here"
 all_targets=(scene_toml obj gltf inscatter_line render_tiny)
 if [ $# -gt 0 ]; then targets=("$@"); else targets=("${all_targets[@]}"); fi
 for t in "${targets[@]}"; do

@@ -159,6 +159,26 @@ impl Default for LoadOptions {
     }
 }
 
+/// `Ok` when `asked` is within `limit`, else the [`MeshError::OverBudget`] naming the budget.
+fn within_budget(
+    path: &Path,
+    what: &'static str,
+    name: &'static str,
+    asked: u64,
+    limit: u64,
+) -> Result<(), MeshError> {
+    if asked > limit {
+        return Err(MeshError::OverBudget {
+            path: path.to_owned(),
+            what,
+            name,
+            asked,
+            limit,
+        });
+    }
+    Ok(())
+}
+
 fn line_suffix(line: Option<usize>) -> String {
     line.map(|l| format!(":{l}")).unwrap_or_default()
 }
@@ -242,15 +262,13 @@ pub fn load_obj_bytes_with(
             }
         })
         .sum();
-    if triangles > options.max_triangles {
-        return Err(MeshError::OverBudget {
-            path: path.to_owned(),
-            what: "triangles in one mesh",
-            name: "mesh-triangles",
-            asked: triangles,
-            limit: options.max_triangles,
-        });
-    }
+    within_budget(
+        path,
+        "triangles in one mesh",
+        "mesh-triangles",
+        triangles,
+        options.max_triangles,
+    )?;
     let mut mesh = Mesh::default();
     for model in &models {
         let m = &model.mesh;
@@ -418,15 +436,13 @@ pub fn load_gltf_bytes(
         source,
     };
     let node_count = gltf.document.nodes().len();
-    if node_count as u64 > options.max_nodes {
-        return Err(MeshError::OverBudget {
-            path: path.to_owned(),
-            what: "glTF nodes",
-            name: "nodes",
-            asked: node_count as u64,
-            limit: options.max_nodes,
-        });
-    }
+    within_budget(
+        path,
+        "glTF nodes",
+        "nodes",
+        node_count as u64,
+        options.max_nodes,
+    )?;
     let base = path.parent();
     check_buffer_uris(path, &gltf.document, options.allow_outside_paths)?;
     let buffers =
@@ -745,26 +761,22 @@ fn read_primitive(
         gltf::mesh::Mode::Triangles => corners / 3,
         _ => corners.saturating_sub(2),
     };
-    if triangles > options.max_triangles {
-        return Err(MeshError::OverBudget {
-            path: path.to_owned(),
-            what: "triangles in one glTF primitive",
-            name: "mesh-triangles",
-            asked: triangles,
-            limit: options.max_triangles,
-        });
-    }
+    within_budget(
+        path,
+        "triangles in one glTF primitive",
+        "mesh-triangles",
+        triangles,
+        options.max_triangles,
+    )?;
     // Every instance of a mesh is read again: the file's total, before it is read.
     *total_triangles += triangles;
-    if *total_triangles > options.max_total_triangles {
-        return Err(MeshError::OverBudget {
-            path: path.to_owned(),
-            what: "triangles in the glTF file's instances",
-            name: "scene-triangles",
-            asked: *total_triangles,
-            limit: options.max_total_triangles,
-        });
-    }
+    within_budget(
+        path,
+        "triangles in the glTF file's instances",
+        "scene-triangles",
+        *total_triangles,
+        options.max_total_triangles,
+    )?;
     let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(|d| &d.0[..]));
     let positions: Vec<Vec3> = reader
         .read_positions()

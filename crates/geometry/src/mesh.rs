@@ -169,6 +169,22 @@ impl Mesh {
         Ok(())
     }
 
+    /// The generalised winding number of the surface around `p`: the solid angles of its
+    /// triangles seen from `p`, summed and divided by 4π (Van Oosterom & Strackee 1983:
+    /// tan(Ω/2) = a·(b×c) / (|a||b||c| + (a·b)|c| + (a·c)|b| + (b·c)|a|), a, b, c the corners
+    /// relative to `p`). 1 inside and 0 outside a closed outward mesh, between them for an
+    /// open one. In f64 on the f32 positions; O(triangles).
+    pub fn winding_number(&self, p: glam::DVec3) -> f64 {
+        let mut sum = 0.0;
+        for t in 0..self.triangles.len() {
+            let [a, b, c] = self.corners(t).map(|v| v.as_dvec3() - p);
+            let (la, lb, lc) = (a.length(), b.length(), c.length());
+            let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+            sum += 2.0 * a.dot(b.cross(c)).atan2(den);
+        }
+        sum / (4.0 * std::f64::consts::PI)
+    }
+
     /// Checks that every position lies within ±`limit` (after [`Mesh::check`]).
     pub fn check_within(&self, limit: f64) -> Result<(), MeshDataError> {
         for (vertex, p) in self.positions.iter().enumerate() {

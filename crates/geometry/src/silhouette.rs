@@ -234,19 +234,12 @@ impl Caster {
                 .all(|&[x, y, z, d]| x * light.x + y * light.y + z * light.z <= d)
     }
 
-    /// The generalised winding number of the caster's surface around `p`: the solid angles of
-    /// its triangles seen from `p` (Van Oosterom & Strackee 1983), summed and divided by 4π.
-    /// 1 inside and 0 outside a closed outward mesh; between them for an open one, e.g. about
-    /// 0.9 for a light inside the open teapot. O(triangles).
+    /// The generalised winding number of the caster's surface around `p`
+    /// ([`Mesh::winding_number`] of its world mesh): 1 inside and 0 outside a closed outward
+    /// mesh; between them for an open one, e.g. about 1.01 for a light inside the open teapot's
+    /// body (the handle and spout pierce it). O(triangles).
     pub fn winding_number(&self, p: DVec3) -> f64 {
-        let mut sum = 0.0;
-        for t in 0..self.world.triangles.len() {
-            let [a, b, c] = self.world.corners(t).map(|v| v.as_dvec3() - p);
-            let (la, lb, lc) = (a.length(), b.length(), c.length());
-            let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-            sum += 2.0 * a.dot(b.cross(c)).atan2(den);
-        }
-        sum / (4.0 * std::f64::consts::PI)
+        self.world.winding_number(p)
     }
 
     /// For an open caster (one with boundary edges), its winding number around `light` when

@@ -52,27 +52,13 @@ fn gltf_error(path: &Path, e: &gltf::Error) -> SceneError {
 }
 
 pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, SceneError> {
-    let meshes: Vec<GltfMesh> =
-        geometry::load_gltf_with(path, &limits.load_options()).map_err(|e| match &e {
-            MeshError::Io { source, .. } => SceneError::Io {
-                path: path.to_owned(),
-                source: std::io::Error::new(source.kind(), source.to_string()),
-            },
-            MeshError::Gltf { source, .. } => gltf_error(path, source),
-            other => SceneError::Gltf {
-                path: path.to_owned(),
-                line: 0,
-                column: 0,
-                message: other.to_string(),
-            },
-        })?;
-    // geometry::load_gltf has read and checked the file (including a GLB's length header);
-    // parse the document again for what it does not return: lights and cameras.
+    // One read of the file: the meshes from it, then the document again for what
+    // load_gltf_bytes does not return (lights and cameras).
     let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
         path: path.to_owned(),
         source,
     })?;
-    let doc = geometry::parse_gltf(path, &bytes).map_err(|e| match &e {
+    let mesh_error = |e: MeshError| match &e {
         MeshError::Gltf { source, .. } => gltf_error(path, source),
         other => SceneError::Gltf {
             path: path.to_owned(),
@@ -80,7 +66,10 @@ pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, Sce
             column: 0,
             message: other.to_string(),
         },
-    })?;
+    };
+    let meshes: Vec<GltfMesh> =
+        geometry::load_gltf_bytes(path, &bytes, &limits.load_options()).map_err(mesh_error)?;
+    let doc = geometry::parse_gltf(path, &bytes).map_err(mesh_error)?;
 
     let mut notes = Vec::new();
     let mut objects = Vec::new();

@@ -37,15 +37,17 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Limits {
+        // The mesh budgets are the geometry loaders' defaults, written once there.
+        let mesh = geometry::LoadOptions::default();
         Limits {
             image_side: 16_384,
             pixels: 1 << 26,
-            mesh_triangles: 1 << 22,
-            scene_triangles: 1 << 24,
+            mesh_triangles: mesh.max_triangles,
+            scene_triangles: mesh.max_total_triangles,
             medium_faces: 4_096,
-            nodes: 1 << 16,
+            nodes: mesh.max_nodes,
             samples: 1 << 38,
-            allow_outside_paths: false,
+            allow_outside_paths: mesh.allow_outside_paths,
         }
     }
 }

@@ -84,6 +84,13 @@ impl Cx<'_, '_> {
         check.or_else(|e| self.err(f, e.to_string()))
     }
 
+    /// Counts `n` more triangles of the scene (objects, spot cones) against its budget; an
+    /// error at `f` when the total is over it.
+    fn add_triangles(&self, f: &FieldPath, n: u64) -> R<()> {
+        self.triangles.set(self.triangles.get() + n);
+        self.budget(f, self.limits.check_scene(self.triangles.get()))
+    }
+
     fn finite(&self, f: &FieldPath, v: f64) -> R<f64> {
         if v.is_nan() {
             self.err(f, "is NaN; a finite number is required")
@@ -646,9 +653,7 @@ impl Cx<'_, '_> {
                     );
                 }
                 // Its triangles count towards the scene's.
-                self.triangles
-                    .set(self.triangles.get() + u64::from(cone_segments));
-                self.budget(f, self.limits.check_scene(self.triangles.get()))?;
+                self.add_triangles(f, u64::from(cone_segments))?;
                 let direction = match direction_track {
                     Some((p, tf)) => self.track(&p, tf, |p, v| self.direction(p, v))?,
                     None => Track::constant(direction),
@@ -806,8 +811,7 @@ impl Cx<'_, '_> {
             }
         }
         let added: u64 = parts.iter().map(|(m, _, _)| m.triangles.len() as u64).sum();
-        self.triangles.set(self.triangles.get() + added);
-        self.budget(f, self.limits.check_scene(self.triangles.get()))?;
+        self.add_triangles(f, added)?;
         // The placed object must stay within the scene-scale range: its mesh's reach from its
         // own origin, at any rotation, times the largest scale factor is a length.
         for (mesh, _, _) in &parts {
@@ -1099,24 +1103,16 @@ pub(crate) fn convex_planes(mesh: &Mesh, max_planes: u64) -> Result<Vec<(DVec3, 
         .filter(|(_, u)| **u)
         .fold((DVec3::ZERO, 0.0), |(s, n), (v, _)| (s + *v, n + 1.0));
     let centre = sum / count;
-    let mut solid_angle = 0.0;
-    for (k, t) in mesh.triangles.iter().enumerate() {
-        if let Some((n, d)) = planes[k]
+    for (k, plane) in planes.iter().enumerate() {
+        if let Some((n, d)) = plane
             && n.dot(centre) - d >= 0.0
         {
             return Err(format!(
                 "it is not convex: the centroid of its vertices lies outside the plane of triangle {k}"
             ));
         }
-        // Van Oosterom & Strackee (1983): tan(Ω/2) = a·(b×c) / (|a||b||c| + (a·b)|c| +
-        // (a·c)|b| + (b·c)|a|), a, b, c the corners relative to the centre.
-        let (a, b, c) = corners(t);
-        let (a, b, c) = (a - centre, b - centre, c - centre);
-        let (la, lb, lc) = (a.length(), b.length(), c.length());
-        let denominator = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-        solid_angle += 2.0 * a.dot(b.cross(c)).atan2(denominator);
     }
-    let winding = solid_angle / (4.0 * std::f64::consts::PI);
+    let winding = mesh.winding_number(centre);
     if (winding - 1.0).abs() > 0.25 {
         return Err(format!(
             "it is not convex: it winds {winding:.2} times around the centroid of its vertices (once for a convex surface)"

@@ -65,7 +65,28 @@ enum Command {
     View(view::Args),
 }
 
+/// Mesa's Vulkan device-select layer, an implicit layer of every Mesa install, asks the Wayland
+/// display which GPU drives it. With no usable `XDG_RUNTIME_DIR` (a headless machine, a
+/// container, `sudo`), libwayland then prints "error: XDG_RUNTIME_DIR is invalid or not set in
+/// the environment." twice on a run that goes on to succeed. That probe cannot succeed without
+/// the directory, so the layer is switched off by its documented variable, `NODEVICE_SELECT=1`,
+/// unless the user set that or asked the layer for a device (`MESA_VK_DEVICE_SELECT`). wgpu
+/// still picks the adapter by power preference; nothing else changes.
+fn quiet_wayland_probe() {
+    let var = |name: &str| std::env::var_os(name);
+    let absolute = |name: &str| var(name).is_some_and(|v| v.to_string_lossy().starts_with('/'));
+    let probe_fails = !absolute("XDG_RUNTIME_DIR")
+        && var("WAYLAND_SOCKET").is_none()
+        && !absolute("WAYLAND_DISPLAY");
+    if probe_fails && var("NODEVICE_SELECT").is_none() && var("MESA_VK_DEVICE_SELECT").is_none() {
+        // SAFETY: called first in `main`, before any thread exists, so no other code reads or
+        // writes the environment concurrently.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+}
+
 fn main() -> std::process::ExitCode {
+    quiet_wayland_probe();
     let cli = Cli::parse();
     let mut limits = scene::Limits {
         allow_outside_paths: cli.allow_outside_paths,

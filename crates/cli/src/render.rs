@@ -1,7 +1,7 @@
 //! `crepuscular render SCENE -o OUT`: renders one frame of a scene (a built-in name or a scene
-//! file) with the GPU renderer (default when a GPU adapter exists; without one, `render` falls
-//! back to the analytic CPU renderer and says so), the analytic CPU renderer, or the reference
-//! renderer.
+//! file) with the GPU renderer (default when a hardware GPU adapter exists; without one, or when
+//! the only adapter is a software rasterizer such as lavapipe, `render` uses the analytic CPU
+//! renderer and says so), the analytic CPU renderer, or the reference renderer.
 //!
 //! `OUT.png` is tone-mapped with the scene's exposure and operator (sRGB, 8 bit); `OUT.exr` is
 //! linear HDR radiance (32-bit float).
@@ -44,7 +44,8 @@ pub enum Bounded {
 /// How frames are drawn: the renderer and its options, shared by `render` and `animate`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct Settings {
-    /// Renderer (default: gpu when a GPU adapter exists, otherwise cpu).
+    /// Renderer (default: gpu when a hardware GPU adapter exists; cpu when there is none or the
+    /// only one is a software rasterizer such as lavapipe).
     #[arg(long, value_enum)]
     pub renderer: Option<Renderer>,
     /// Shadow-plane mode of the gpu renderer: exact (per-pixel lists), paper (the paper's
@@ -206,6 +207,15 @@ pub fn open_gpu_or_fallback(options: &gpu::ContextOptions) -> Option<gpu::GpuCon
     }
 }
 
+/// What `render`, `animate` and `view` say when the only GPU adapter is a software rasterizer
+/// and they draw with the analytic CPU renderer instead.
+pub fn software_adapter_note(adapter: &str) -> String {
+    format!(
+        "the only GPU adapter, {adapter}, is a software rasterizer: drawing with the analytic \
+         CPU renderer, which is faster here (--renderer gpu uses the adapter anyway)"
+    )
+}
+
 /// The GPU twin of a CPU evaluator, if the GPU renderer has one (the f32 names map to the same
 /// WGSL code, which is f32 throughout).
 pub fn gpu_method_of(method: scatter::Method) -> Option<gpu::gamma::GpuMethod> {
@@ -292,28 +302,25 @@ impl FrameRenderer {
             }
             Some(Renderer::Gpu) | None => {
                 match open_gpu_or_fallback(&gpu::ContextOptions::default()) {
-                    Some(context) => {
+                    // The best adapter is a software rasterizer (lavapipe, llvmpipe,
+                    // SwiftShader): the analytic CPU renderer draws the built-in scenes 3 to 21
+                    // times faster here (README), and it compiles no shaders.
+                    Some(context)
                         if settings.renderer.is_none()
-                            && context.info.device_type == gpu::wgpu::DeviceType::Cpu
-                        {
-                            // Measured here: lavapipe draws the built-in scenes 3 to 21 times
-                            // slower than the analytic CPU renderer (README).
-                            eprintln!(
-                                "note: {} is a software rasterizer; --renderer cpu is usually \
-                                 faster on this machine",
-                                context.info.name
-                            );
-                        }
-                        Drawer::Gpu {
-                            renderer: Box::new(gpu::Renderer::new(&context)),
-                            context: Box::new(context),
-                            options: gpu::RenderOptions {
-                                shadow_mode,
-                                method: gpu_method.expect("checked above"),
-                                ..Default::default()
-                            },
-                        }
+                            && context.info.device_type == gpu::wgpu::DeviceType::Cpu =>
+                    {
+                        eprintln!("note: {}", software_adapter_note(&context.info.name));
+                        cpu()
                     }
+                    Some(context) => Drawer::Gpu {
+                        renderer: Box::new(gpu::Renderer::new(&context)),
+                        context: Box::new(context),
+                        options: gpu::RenderOptions {
+                            shadow_mode,
+                            method: gpu_method.expect("checked above"),
+                            ..Default::default()
+                        },
+                    },
                     None => cpu(),
                 }
             }

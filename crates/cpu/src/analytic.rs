@@ -63,6 +63,13 @@
 //! "Meets" is decided conservatively: a medium's bounding sphere against the triangle swept by
 //! the light paths (S, X(x_a), X(x_b)); polyhedral media always count as met.
 //!
+//! **Directional lights** (the sun, light travelling along t; [`crate::sun`]): the same walk
+//! (steps 1–3, with the count at a miss's far end 0), then per lit sub-segment the closed form
+//! of a constant phase angle and no light-path attenuation where no bounded medium can lie on
+//! the sun's paths, else Gauss–Legendre refined adaptively with the exact optical depth toward
+//! the sun at every node. [`LitIntegration`] and [`BoundedModel`] do not apply (both are
+//! exact forms already).
+//!
 //! A ray that hits nothing is integrated up to x_far = 10⁶ (1 + |OS|) from the camera; the
 //! neglected tail is about |OS| / x_far ≤ 10⁻⁶ of the ray's in-scattering for kt = 0 and
 //! vanishes for kt > 0.
@@ -261,11 +268,15 @@ pub fn render_with_progress(
             let bins = Bins::new(&screen, &flips, options.tile);
             stats.bin_entries += bins.entries();
             let camera_count = world.shadow_count(li, screen.origin);
+            let light = &world.lights[li];
             let constant_r = world
                 .media
                 .bounded
                 .iter()
-                .map(|b| b.shape.mean_light_path(world.lights[li].position))
+                .map(|b| match light.source {
+                    geometry::LightSource::Point(s) => b.shape.mean_light_path(s),
+                    geometry::LightSource::Directional(_) => None,
+                })
                 .collect();
             LightPrep {
                 bins,
@@ -353,8 +364,12 @@ fn pixel(
         let walk = &mut scratch.walk;
         shadow_walk(world, li, prep.bins.at(x, y), o, w, hit.as_ref(), walk);
         // 3. walk back to the camera: lit intervals.
+        // A miss: far enough that the neglected tail of a point light's in-scattering is
+        // below 10⁻⁶ (module doc); the sun's closed form integrates to infinity itself.
         let x_far = if hit.is_some() {
             x_end
+        } else if light.source.is_directional() {
+            f64::INFINITY
         } else {
             1e6 * (1.0 + (s - o).length())
         };
@@ -385,6 +400,10 @@ fn pixel(
             continue;
         }
         lit.reverse();
+        if let geometry::LightSource::Directional(t) = light.source {
+            crate::sun::add_inscattering(world, &pieces, lit, o, w, t, light.intensity, &mut l);
+            continue;
+        }
         // A soft spot: where the view line crosses its inner and outer circular cones.
         let cuts = &mut scratch.cuts;
         cuts.clear();

@@ -5,6 +5,8 @@
 //! Two kinds, both oriented by a normal `n` that points to the **lit** side:
 //! * **shadow planes**: for a silhouette edge A→B of a caster seen from the light S, the
 //!   semi-infinite quad {S + λ(P − S) : P ∈ [A, B], λ ≥ 1} (its far edge at infinity, w = 0);
+//!   for a directional light travelling along t, {P + λt : P ∈ [A, B], λ ≥ 0}, whose far
+//!   edge is the single point at infinity (t, 0);
 //! * **front caps of undrawn casters**: a light-facing triangle of a caster that is not drawn
 //!   (a spot's open cone): a view ray may pass through it, and crossing it from the light's side
 //!   enters shadow. (A drawn caster cannot be crossed before the visible point: the view ray
@@ -22,6 +24,7 @@
 //! polygon separates it (a separating-axis test, with the same one-pixel margin). A pixel's ray can cross the surface only if the pixel's
 //! tile is marked, so the per-pixel test over the tile's list is exact.
 
+use geometry::LightSource;
 use glam::DVec3;
 
 /// A surface whose crossing flips the shadow count, with its lit-side normal.
@@ -33,8 +36,8 @@ pub enum Flip {
     Tri {
         /// Corners, world units.
         p: [DVec3; 3],
-        /// The light S (the triangle faces it).
-        light: DVec3,
+        /// The light (the triangle faces it).
+        light: LightSource,
     },
 }
 
@@ -52,7 +55,8 @@ impl Flip {
             Flip::Tri { p, light } => {
                 // The triangle's front (its winding normal) faces the light: moving along the
                 // normal goes from the shadowed back to the lit front, i.e. leaves shadow.
-                let (x, along_normal) = geometry::shadow::triangle_crossing(*light, *p, o, w)?;
+                let reference = light.point().unwrap_or(o);
+                let (x, along_normal) = geometry::shadow::triangle_crossing(reference, *p, o, w)?;
                 (x, if along_normal { -1 } else { 1 })
             }
         };
@@ -64,8 +68,9 @@ impl Flip {
     fn polygon(&self) -> ([(DVec3, f64); 4], usize) {
         match *self {
             Flip::Quad(q) => {
-                let (a, b, s) = (q.a, q.b, q.light);
-                ([(a, 1.0), (b, 1.0), (b - s, 0.0), (a - s, 0.0)], 4)
+                let (a, b) = (q.a, q.b);
+                let (far_a, far_b) = (q.light.away(a), q.light.away(b));
+                ([(a, 1.0), (b, 1.0), (far_b, 0.0), (far_a, 0.0)], 4)
             }
             Flip::Tri { p, .. } => ([(p[0], 1.0), (p[1], 1.0), (p[2], 1.0), (p[2], 1.0)], 3),
         }
@@ -79,7 +84,7 @@ impl Flip {
     pub fn prepared(&self, o: DVec3) -> CameraFlip {
         match *self {
             Flip::Quad(plane) => CameraFlip::from_plane(&plane, o),
-            Flip::Tri { p, light } => CameraFlip::from_triangle(light, p, o),
+            Flip::Tri { p, light } => CameraFlip::from_triangle(light.point().unwrap_or(o), p, o),
         }
     }
 }
@@ -348,7 +353,7 @@ mod tests {
             flips.push(Flip::Quad(geometry::shadow::ShadowPlane {
                 a,
                 b,
-                light,
+                light: light.into(),
                 normal: n,
                 vertices: [0, 1],
                 caster: 0,
@@ -356,7 +361,7 @@ mod tests {
             let p0 = DVec3::new(0.0, 1.0, 2.0) + v(4.0);
             flips.push(Flip::Tri {
                 p: [p0, p0 + v(1.5), p0 + v(1.5)],
-                light,
+                light: light.into(),
             });
         }
         let screen = ScreenFrame::new(&camera, w, h);

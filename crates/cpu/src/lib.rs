@@ -72,6 +72,7 @@ pub mod image;
 pub mod media;
 mod rays;
 pub mod reference;
+mod sun;
 pub mod world;
 
 pub use analytic::{AnalyticOptions, AnalyticStats, BoundedModel, LitIntegration};

@@ -198,6 +198,29 @@ impl MediaField {
         tau
     }
 
+    /// The optical depth per channel of the path from `x` toward a light at infinity in the
+    /// direction `toward` (unit): the bounded media it crosses, exactly; the global medium
+    /// does not attenuate it (the convention for directional lights, docs/scene-format.md:
+    /// the global medium is a layer much thinner along the sun's path than along the view).
+    pub fn sun_optical_depth(&self, x: DVec3, toward: DVec3) -> [f64; 3] {
+        let mut tau = [0.0; 3];
+        if self.bounded.is_empty() {
+            return tau;
+        }
+        self.for_each_piece(x, toward, 0.0, f64::INFINITY, |p| {
+            if let MediumId::Bounded(i) = p.medium {
+                let kt = self.bounded[i].medium.kt();
+                for c in 0..3 {
+                    // kt = 0 over an unbounded piece adds nothing (not 0 · ∞).
+                    if kt[c] > 0.0 {
+                        tau[c] += kt[c] * (p.x_b - p.x_a);
+                    }
+                }
+            }
+        });
+        tau
+    }
+
     /// The optical depth of the ray `origin + x·dir` from x = 0 to `x`, per channel.
     pub fn optical_depth_along(&self, origin: DVec3, dir: DVec3, x: f64) -> [f64; 3] {
         self.optical_depth(origin, origin + x * dir)

@@ -53,14 +53,22 @@ impl Triangles {
         self.bvh.any_hit(o, d, tmin, tmax)
     }
 
-    /// The number of triangles facing the point `light` (the light on their front side) that
-    /// the ray `o + t·d` crosses with 0 < t < tmax.
-    pub fn count_facing(&self, o: DVec3, d: DVec3, tmax: f64, light: DVec3) -> u32 {
+    /// The number of triangles facing `light` (the light on their front side: a point light
+    /// or the direction toward a light at infinity) that the ray `o + t·d` crosses with
+    /// 0 < t < tmax (tmax may be ∞).
+    pub fn count_facing(
+        &self,
+        o: DVec3,
+        d: DVec3,
+        tmax: f64,
+        light: impl Into<geometry::LightSource>,
+    ) -> u32 {
+        let light = light.into();
         let mut count = 0;
         self.bvh.all_hits(o, d, 0.0, tmax, |tri, t| {
             if t > 0.0 && t < tmax {
                 let [a, b, c] = self.mesh.corners(tri as usize).map(|p| p.as_dvec3());
-                if (b - a).cross(c - a).dot(light - a) > 0.0 {
+                if (b - a).cross(c - a).dot(light.toward(a)) > 0.0 {
                     count += 1;
                 }
             }

@@ -32,6 +32,10 @@
 //! primary ray through each pixel centre, as in the analytic renderer), so images compare per
 //! pixel.
 //!
+//! **Directional lights** (the sun): the phase angle is constant along a view ray, so x is
+//! sampled by the view transmittance instead (an exponential pdf, see the doc of `sun`), with
+//! the same strata, halves, shadow rays and exact optical depths.
+//!
 //! Determinism: sample k of pixel (x, y) is drawn from a PCG stream seeded by
 //! (`seed`, pixel index), so an image depends only on the scene, the size, `spp` and `seed`,
 //! not on the number of threads. Rows are rendered in parallel with rayon.
@@ -148,6 +152,22 @@ fn pixel(
     let mut var = [0.0; 3];
     let strata = (spp / 2) as usize;
     for (li, light) in world.lights.iter().enumerate() {
+        if let geometry::LightSource::Directional(t) = light.source {
+            sun(
+                world,
+                li,
+                t,
+                light.intensity,
+                o,
+                w,
+                &pieces,
+                strata,
+                rng,
+                &mut l,
+                &mut var,
+            );
+            continue;
+        }
         let s = light.position;
         let v = s - o;
         let d = v.dot(w);
@@ -205,4 +225,86 @@ fn pixel(
         }
     }
     (l, var)
+}
+
+/// The in-scattering of a directional light (travelling along `t`, irradiance `irradiance`) over
+/// the view ray's media pieces, added to `l` with its variance estimate added to `var`.
+///
+/// The phase angle is constant along the ray (cos α = −t·ω), so each piece's integral is
+/// σs E p(cos α) ∫ V T_sun T_O dx. x is drawn with the pdf ∝ e^{−k (x − x_a)} truncated to the
+/// piece (k: the least kt of the channels that scatter), by inverting its CDF at stratified
+/// uniforms (`strata` strata, two samples each, the same A/B halves as the point lights);
+/// each sample weighs V T_sun T_O / pdf with an exact shadow ray toward the sun and the exact
+/// optical depth toward it (bounded media only, docs/scene-format.md). An infinite piece (a
+/// ray that hits nothing in the global medium) is sampled over all of [x_a, ∞).
+#[allow(clippy::too_many_arguments)]
+fn sun(
+    world: &World,
+    li: usize,
+    t: glam::DVec3,
+    irradiance: [f64; 3],
+    o: glam::DVec3,
+    w: glam::DVec3,
+    pieces: &[(crate::media::Piece, [f64; 3])],
+    strata: usize,
+    rng: &mut Pcg64Mcg,
+    l: &mut [f64; 3],
+    var: &mut [f64; 3],
+) {
+    let cos_alpha = -t.dot(w);
+    for (piece, tau_front) in pieces {
+        let Some(medium) = world.media.medium(piece.medium) else {
+            continue;
+        };
+        let (kt, sigma_s, phase) = (medium.kt(), medium.sigma_s(), medium.phase());
+        // σs > 0 implies kt ≥ σs > 0, so k > 0 whenever any channel scatters.
+        let k = (0..3)
+            .filter(|&c| sigma_s[c] > 0.0)
+            .map(|c| kt[c])
+            .fold(f64::INFINITY, f64::min);
+        if !(k > 0.0 && k.is_finite()) {
+            continue;
+        }
+        let len = piece.x_b - piece.x_a;
+        // 1 − e^{−k len}: the truncated exponential's mass.
+        let mass = if len.is_infinite() {
+            1.0
+        } else {
+            -(-k * len).exp_m1()
+        };
+        if !(mass > 0.0) {
+            continue;
+        }
+        let p = phase.eval(cos_alpha);
+        let mut est = [[0.0f64; 3]; 2];
+        for stratum in 0..strata {
+            for half in est.iter_mut() {
+                let u = (stratum as f64 + rng.random::<f64>()) / strata as f64;
+                // Inverse CDF: s = −ln(1 − u·mass)/k beyond x_a.
+                let s = -(-u * mass).ln_1p() / k;
+                let xs = (piece.x_a + s).min(piece.x_b);
+                if !xs.is_finite() {
+                    continue;
+                }
+                let point = o + xs * w;
+                if world.occluded(li, point) {
+                    continue;
+                }
+                let tau_sun = world.media.sun_optical_depth(point, -t);
+                for c in 0..3 {
+                    if sigma_s[c] > 0.0 {
+                        // V T_sun T_O / pdf, without the constant mass / k.
+                        half[c] += (-(tau_front[c] + (kt[c] - k) * s + tau_sun[c])).exp();
+                    }
+                }
+            }
+        }
+        let scale = mass / k / strata as f64;
+        for c in 0..3 {
+            let kk = sigma_s[c] * irradiance[c] * p * scale;
+            let (a, b) = (est[0][c] * kk, est[1][c] * kk);
+            l[c] += 0.5 * (a + b);
+            var[c] += 0.25 * (a - b) * (a - b);
+        }
+    }
 }

@@ -20,9 +20,13 @@ pub const SURFACE_EPS: f64 = 1e-5;
 /// One light of a prepared frame.
 #[derive(Debug)]
 pub struct WorldLight {
-    /// Position S, world units.
+    /// Position S, world units (zero for a directional light).
     pub position: DVec3,
-    /// RGB radiant intensity I (W/sr).
+    /// The light as the shadow geometry sees it: the point S, or the unit direction t in
+    /// which a directional light's light travels.
+    pub source: geometry::LightSource,
+    /// RGB radiant intensity I (W/sr) of a point or spot light; the irradiance E (W/m²) of a
+    /// directional light.
     pub intensity: [f64; 3],
     /// The spot's cone when it has a soft edge (`soft_edge` > 0): the light emits
     /// I · [`scene::FrameSpot::falloff`] toward each direction (crate documentation). `None`
@@ -118,14 +122,16 @@ impl World {
         for o in frame.objects.iter().filter(|o| o.casts_shadow) {
             match geometry::silhouette::Caster::new(&o.mesh, glam::Mat4::IDENTITY) {
                 Ok(c) => {
-                    for l in frame.lights.iter().filter(|l| c.encloses(l.position)) {
+                    // A light at infinity is inside no caster.
+                    let points = || frame.lights.iter().filter(|l| !l.is_directional());
+                    for l in points().filter(|l| c.encloses(l.position)) {
                         notes.push(geometry::silhouette::enclosed_light_note(
                             &l.name,
                             &o.name,
                             "analytic renderer",
                         ));
                     }
-                    for l in &frame.lights {
+                    for l in points() {
                         if let Some(w) = c.surrounds(l.position) {
                             notes.push(geometry::silhouette::surrounded_light_note(
                                 &l.name,
@@ -161,6 +167,7 @@ impl World {
                 });
                 Ok(WorldLight {
                     position: l.position,
+                    source: l.source(),
                     intensity: l.intensity.to_array(),
                     soft_spot: l.spot.clone().filter(scene::FrameSpot::has_soft_edge),
                     cone: match cone_mesh.as_ref() {
@@ -214,9 +221,16 @@ impl World {
     }
 
     /// Whether the segment from `x` to light `light` is blocked by a caster of that light
-    /// (V_S(X) = 0). `x` is a point in space (not on a surface).
+    /// (V_S(X) = 0); for a directional light, the ray from `x` toward it. `x` is a point in
+    /// space (not on a surface).
     pub fn occluded(&self, light: usize, x: DVec3) -> bool {
         let l = &self.lights[light];
+        if let geometry::LightSource::Directional(t) = l.source {
+            return self
+                .casters
+                .as_ref()
+                .is_some_and(|c| c.occluded(x, -t, 0.0, f64::INFINITY));
+        }
         let v = l.position - x;
         let dist = v.length();
         if !(dist > 0.0) {
@@ -240,9 +254,16 @@ impl World {
     }
 
     /// The number of shadow volumes containing the point `x` for light `light`: the number of
-    /// light-facing caster triangles crossed by the segment [x, S] (see [`crate::analytic`]).
+    /// light-facing caster triangles crossed by the segment [x, S] (see [`crate::analytic`]);
+    /// for a directional light, by the ray from `x` toward it.
     pub fn shadow_count(&self, light: usize, x: DVec3) -> u32 {
         let l = &self.lights[light];
+        if let geometry::LightSource::Directional(t) = l.source {
+            return self
+                .casters
+                .as_ref()
+                .map_or(0, |c| c.count_facing(x, -t, f64::INFINITY, l.source));
+        }
         let v = l.position - x;
         let dist = v.length();
         if !(dist > 0.0) {
@@ -258,8 +279,15 @@ impl World {
     /// S + t·dir, t → ∞, lies in the shadow volumes of the light-facing caster triangles that
     /// the ray from S in direction `dir` crosses. This is the count of a view ray that hits
     /// nothing, beyond its last shadow-plane crossing.
+    ///
+    /// For a directional light it is 0: the ray from a point at infinity toward the light
+    /// stays infinitely far from every caster (unless `dir` is exactly the light's direction,
+    /// a measure-zero event that is not counted).
     pub fn shadow_count_at_infinity(&self, light: usize, dir: DVec3) -> u32 {
         let l = &self.lights[light];
+        if l.source.is_directional() {
+            return 0;
+        }
         let count =
             |tris: &Triangles| tris.count_facing(l.position, dir, f64::INFINITY, l.position);
         self.casters.as_ref().map_or(0, count) + l.cone.as_ref().map_or(0, count)
@@ -272,6 +300,19 @@ impl World {
         let mut out = [0.0; 3];
         let v = -dir;
         for (i, light) in self.lights.iter().enumerate() {
+            if let geometry::LightSource::Directional(t) = light.source {
+                // E · f(n, −t, v) · T_sun(P): no falloff; only bounded media attenuate the
+                // sun's path (docs/scene-format.md, directional lights).
+                let f = hit.material.reflect(hit.normal, -t, v);
+                if f == DVec3::ZERO || self.surface_occluded(i, hit) {
+                    continue;
+                }
+                let tau = self.media.sun_optical_depth(hit.point, -t);
+                for c in 0..3 {
+                    out[c] += f[c] * light.intensity[c] * (-tau[c]).exp();
+                }
+                continue;
+            }
             let to_light = light.position - hit.point;
             let r2 = to_light.length_squared();
             if !(r2 > 0.0) {
@@ -403,7 +444,7 @@ impl World {
     /// skipped and reported in [`World::notes`] by [`World::new`].
     pub fn flip_surfaces(&self, light: usize) -> Vec<crate::flips::Flip> {
         use crate::flips::Flip;
-        let s = self.lights[light].position;
+        let s = self.lights[light].source;
         let mut out = Vec::new();
         let mut planes = Vec::new();
         let mut add = |caster: &geometry::silhouette::Caster, drawn: bool, id: u32| {

@@ -66,3 +66,7 @@ fn complex() {
 fn bunny_fog() {
     check("bunny-fog");
 }
+#[test]
+fn window_sun() {
+    check("window-sun");
+}

@@ -32,6 +32,7 @@
 //! evaluated in f64. Symbols: S the light, O the camera, A and B a silhouette edge's ends.
 
 pub mod bvh;
+pub mod light;
 pub mod load;
 pub mod mesh;
 pub mod primitives;
@@ -40,6 +41,7 @@ pub mod silhouette;
 pub mod topology;
 
 pub use bvh::{Hit, TriangleBvh};
+pub use light::LightSource;
 pub use load::{
     GltfMesh, LoadOptions, MeshError, load_gltf, load_gltf_bytes, load_gltf_with, load_obj,
     load_obj_bytes, load_obj_bytes_with, load_obj_with, parse_gltf,

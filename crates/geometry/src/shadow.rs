@@ -8,16 +8,27 @@
 //! the far corners are the directions (B − S, 0) and (A − S, 0); [`ShadowPlane::quad`] lists
 //! the corners B, A, A∞, B∞, counter-clockwise seen from the lit side (front face = lit side).
 //!
+//! **Directional lights** ([`LightSource::Directional`], light travelling along the unit vector
+//! t; see [`crate::light`]): the shadow plane of A → B is {P + λt : P ∈ [A, B], λ ≥ 0}, the
+//! limit of the point light's quad as S goes to infinity along −t. Its far corners are one
+//! point at infinity, (t, 0), so [`ShadowPlane::quad`] repeats it; its normal is
+//! t × (B − A), again toward the lit side. Every formula below is the w → 0 limit of the point
+//! light's, scaled by a positive factor, so the predicates keep their signs.
+//!
 //! **Caps** for a z-fail surface-shadow pass (Everitt & Kilgard 2002): the front cap is the
 //! light-facing triangles as they are (front faces toward S, out of the volume); the back cap
 //! is the same triangles projected to infinity from S, (p − S, 0), with reversed winding (front
 //! faces away from S). For a closed mesh this is equivalent to the classic back cap made of the
 //! non-light-facing triangles (they cover the same directions); for an open mesh only this
-//! choice closes the volume bounded by the silhouette of [`crate::silhouette`].
+//! choice closes the volume bounded by the silhouette of [`crate::silhouette`]. A directional
+//! light's back cap is the single point (t, 0): its planes already meet there, so it has no
+//! back-cap triangles.
 //!
 //! **Order** (§5.1.4): the key of a plane for camera O is the cosine of the angle between
 //! S → O and S → M, M the edge's midpoint. Along any view ray the points' angle from S → O
-//! grows monotonically, so rendering by *ascending* key is back to front.
+//! grows monotonically, so rendering by *ascending* key is back to front. For a directional
+//! light, the limit of that order: minus the distance from O to M measured across t (along a
+//! view ray that distance grows monotonically).
 //!
 //! **Culling** (§5.2): [`ShadowPlane::can_cut`] is an exact separating-axis test between the
 //! semi-infinite quad and an axis-aligned box (face normals of both, and the cross products of
@@ -39,6 +50,8 @@
 
 use glam::{DVec3, Vec3, Vec4};
 
+use crate::light::LightSource;
+
 use crate::mesh::Aabb;
 use crate::silhouette::{Caster, Silhouette};
 
@@ -49,9 +62,10 @@ pub struct ShadowPlane {
     pub a: DVec3,
     /// Second edge endpoint B.
     pub b: DVec3,
-    /// The light S.
-    pub light: DVec3,
-    /// Unit normal (A − S) × (B − S) / |…|, pointing to the unshadowed side.
+    /// The light: S, or the direction t of a directional light.
+    pub light: LightSource,
+    /// Unit normal (A − S) × (B − S) / |…| (t × (B − A) / |…| for a directional light),
+    /// pointing to the unshadowed side.
     pub normal: DVec3,
     /// Vertex indices of A and B in the caster's mesh.
     pub vertices: [u32; 2],
@@ -87,12 +101,12 @@ pub fn shadow_planes(
     caster_id: u32,
     out: &mut Vec<ShadowPlane>,
 ) {
-    let s = silhouette.light;
+    let light = silhouette.light;
     out.reserve(silhouette.edges.len());
     for e in &silhouette.edges {
         let [ia, ib] = e.vertices;
         let (a, b) = (caster.position(ia), caster.position(ib));
-        let n = (a - s).cross(b - s);
+        let n = plane_normal(light, a, b);
         let len = n.length();
         // A silhouette edge has a triangle that strictly faces S, so S is off the edge's line
         // and n ≠ 0 in exact arithmetic; f64 underflow is the only way to get zero here.
@@ -100,7 +114,7 @@ pub fn shadow_planes(
             out.push(ShadowPlane {
                 a,
                 b,
-                light: s,
+                light,
                 normal: n / len,
                 vertices: [ia, ib],
                 caster: caster_id,
@@ -117,7 +131,7 @@ pub fn shadow_caps(
     front: &mut Vec<[Vec4; 3]>,
     back: &mut Vec<[Vec4; 3]>,
 ) {
-    let s = silhouette.light;
+    let light = silhouette.light;
     let mesh = caster.world_mesh();
     for (t, &f) in silhouette.facing.iter().enumerate() {
         if !f {
@@ -125,8 +139,21 @@ pub fn shadow_caps(
         }
         let [a, b, c] = mesh.triangles[t].map(|i| mesh.positions[i as usize]);
         front.push([a, b, c].map(|p| p.extend(1.0)));
-        let far = |p: Vec3| (p.as_dvec3() - s).as_vec3().extend(0.0);
-        back.push([far(a), far(c), far(b)]);
+        // A directional light's back cap is one point at infinity (module doc): none here.
+        if let LightSource::Point(s) = light {
+            let far = |p: Vec3| (p.as_dvec3() - s).as_vec3().extend(0.0);
+            back.push([far(a), far(c), far(b)]);
+        }
+    }
+}
+
+/// The unnormalised lit-side normal of the shadow plane of the edge a → b: (a − S) × (b − S),
+/// or t × (b − a) for a directional light.
+#[inline]
+fn plane_normal(light: LightSource, a: DVec3, b: DVec3) -> DVec3 {
+    match light {
+        LightSource::Point(s) => (a - s).cross(b - s),
+        LightSource::Directional(t) => t.cross(b - a),
     }
 }
 
@@ -138,29 +165,38 @@ pub fn sort_back_to_front(planes: &mut [ShadowPlane], camera: DVec3) {
 impl ShadowPlane {
     /// The four corners B, A, A∞, B∞ in homogeneous coordinates (far corners with w = 0),
     /// counter-clockwise seen from the lit side (the side `normal` points to).
+    /// For a directional light both far corners are (t, 0).
     pub fn quad(&self) -> [Vec4; 4] {
         let (a, b) = (self.a.as_vec3(), self.b.as_vec3());
         [
             b.extend(1.0),
             a.extend(1.0),
-            (self.a - self.light).as_vec3().extend(0.0),
-            (self.b - self.light).as_vec3().extend(0.0),
+            self.light.away(self.a).as_vec3().extend(0.0),
+            self.light.away(self.b).as_vec3().extend(0.0),
         ]
     }
 
     /// The paper's back-to-front order key for a camera at `camera`: cos(S→O, S→M), M the
-    /// edge midpoint (§5.1.4). Render in ascending order.
+    /// edge midpoint (§5.1.4); for a directional light, −|(M − O) × t| (module doc). Render
+    /// in ascending order.
     pub fn order_key(&self, camera: DVec3) -> f64 {
-        let so = camera - self.light;
-        let sm = 0.5 * (self.a + self.b) - self.light;
-        let denom = so.length() * sm.length();
-        if denom > 0.0 { so.dot(sm) / denom } else { 1.0 }
+        let m = 0.5 * (self.a + self.b);
+        match self.light {
+            LightSource::Point(s) => {
+                let so = camera - s;
+                let sm = m - s;
+                let denom = so.length() * sm.length();
+                if denom > 0.0 { so.dot(sm) / denom } else { 1.0 }
+            }
+            LightSource::Directional(t) => -(m - camera).cross(t).length(),
+        }
     }
 
     /// True when a camera at `camera` sees the plane's front face (the camera is on the lit
     /// side of the plane's supporting plane).
     pub fn faces_camera(&self, camera: DVec3) -> bool {
-        self.normal.dot(camera - self.light) > 0.0
+        let on_plane = self.light.point().unwrap_or(self.a);
+        self.normal.dot(camera - on_plane) > 0.0
     }
 
     /// False only when the quad cannot meet the box (exact separating-axis test; see the
@@ -174,8 +210,8 @@ impl ShadowPlane {
         // Work relative to the box centre.
         let a = self.a - c;
         let b = self.b - c;
-        let da = self.a - self.light;
-        let db = self.b - self.light;
+        let da = self.light.away(self.a);
+        let db = self.light.away(self.b);
         let ab = self.b - self.a;
         // Projection of the quad on `axis`: [min(A, B), max(A, B)] widened to ±∞ where a far
         // direction A − S or B − S has a component along it. Components below 1e−12 of
@@ -211,8 +247,14 @@ impl ShadowPlane {
             }
             lo > r || hi < -r
         };
-        // The quad lies in its plane: its projection on the normal is the point A·n.
-        if separated(da.cross(db), true) {
+        // The quad lies in its plane: its projection on the normal is the point A·n. (For a
+        // directional light da = db = t, so the normal is taken from the edge instead.)
+        let normal = if self.light.is_directional() {
+            ab.cross(da)
+        } else {
+            da.cross(db)
+        };
+        if separated(normal, true) {
             return false;
         }
         for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
@@ -240,14 +282,29 @@ impl ShadowPlane {
             2.0
         };
         let ratio = far.powf(1.0 / rows as f64);
-        let (sa, sb) = (self.a - self.light, self.b - self.light);
         let mut vertices = Vec::with_capacity(2 * rows as usize + 4);
         let mut scale = 1.0;
-        for _ in 0..=rows {
-            vertices.push((self.light + scale * sa).as_vec3().extend(1.0));
-            vertices.push((self.light + scale * sb).as_vec3().extend(1.0));
-            scale *= ratio;
+        match self.light {
+            LightSource::Point(s) => {
+                let (sa, sb) = (self.a - s, self.b - s);
+                for _ in 0..=rows {
+                    vertices.push((s + scale * sa).as_vec3().extend(1.0));
+                    vertices.push((s + scale * sb).as_vec3().extend(1.0));
+                    scale *= ratio;
+                }
+            }
+            LightSource::Directional(t) => {
+                // Rows A + (ratio^i − 1) L t: the edge length L is the distance scale, as
+                // there is no S to measure from.
+                let step = (self.b - self.a).length() * t;
+                for _ in 0..=rows {
+                    vertices.push((self.a + (scale - 1.0) * step).as_vec3().extend(1.0));
+                    vertices.push((self.b + (scale - 1.0) * step).as_vec3().extend(1.0));
+                    scale *= ratio;
+                }
+            }
         }
+        let (sa, sb) = (self.light.away(self.a), self.light.away(self.b));
         if to_infinity {
             vertices.push(sa.as_vec3().extend(0.0));
             vertices.push(sb.as_vec3().extend(0.0));
@@ -310,8 +367,24 @@ pub fn plane_crossings(
 /// * D·(u × v) + (v − u)·m = (1 − α − β)(n·D) (line A → B),
 ///
 /// so the three signs decide the crossing without dividing, and t = −(n·o)/(n·D).
+///
+/// For a directional light the same three predicates are taken as the limit S → ∞ along −t
+/// (see [`CameraFlip::from_plane`]), evaluated relative to O.
 pub fn crossing(plane: &ShadowPlane, origin: DVec3, direction: DVec3) -> Option<(f64, bool)> {
-    let s = plane.light;
+    let s = match plane.light {
+        LightSource::Point(s) => s,
+        LightSource::Directional(_) => {
+            let flip = CameraFlip::from_plane(plane, origin);
+            let nd = flip.n.dot(direction);
+            if nd == 0.0 || !nd.is_finite() {
+                return None;
+            }
+            if !flip.inside(direction, nd) {
+                return None;
+            }
+            return Some((flip.n_dot / nd, nd < 0.0));
+        }
+    };
     let u = plane.a - s;
     let v = plane.b - s;
     let o = origin - s;
@@ -411,8 +484,26 @@ pub struct CameraFlip {
 
 impl CameraFlip {
     /// The shadow plane `plane` prepared for rays from `o`.
+    ///
+    /// For a directional light (t), the limits of the point light's vectors scaled by w → 0
+    /// (crate::light), relative to O: n = t × (B − A), e₀ = (A − O) × t (the line A + λt),
+    /// e₁ = t × (B − O) (the line B + λt, run toward B), and e₂ = (A − O) × (B − O) − n, so
+    /// that n·d + e₂·d is the edge line's Plücker product with the ray, as for a point light;
+    /// x = n·(A − O) / (n·d).
     pub fn from_plane(plane: &ShadowPlane, o: DVec3) -> CameraFlip {
-        let s = plane.light;
+        let s = match plane.light {
+            LightSource::Point(s) => s,
+            LightSource::Directional(t) => {
+                let (ao, bo) = (plane.a - o, plane.b - o);
+                let n = t.cross(plane.b - plane.a);
+                return CameraFlip {
+                    n,
+                    n_dot: n.dot(ao),
+                    e: [ao.cross(t), t.cross(bo), ao.cross(bo) - n],
+                    quad: true,
+                };
+            }
+        };
         let (u, v, oo) = (plane.a - s, plane.b - s, o - s);
         let n = u.cross(v);
         CameraFlip {
@@ -446,23 +537,27 @@ impl CameraFlip {
         if nd == 0.0 || !nd.is_finite() {
             return None;
         }
-        // The predicates of `crossing` and `triangle_crossing`, with the crossing direction's
-        // sign σ.
-        let sigma = nd.signum();
-        let (a, b) = (sigma * self.e[0].dot(d), sigma * self.e[1].dot(d));
         let against = nd < 0.0;
-        let inside = if self.quad {
-            a > 0.0 && b >= 0.0 && sigma * (nd + self.e[2].dot(d)) <= 0.0
-        } else {
-            a >= 0.0 && b >= 0.0 && sigma * self.e[2].dot(d) >= 0.0
-        };
-        if !inside {
+        if !self.inside(d, nd) {
             return None;
         }
         let x = self.n_dot / nd;
         // Quads: entering shadow when running against the lit-side normal. Triangles (front
         // toward the light): running against the front normal enters shadow too.
         (x > 0.0 && x.is_finite()).then_some((x, if against { 1 } else { -1 }))
+    }
+
+    /// The edge predicates of `crossing` and `triangle_crossing` for the direction `d`, with
+    /// nd = n·d ≠ 0 and the crossing direction's sign σ.
+    #[inline]
+    fn inside(&self, d: DVec3, nd: f64) -> bool {
+        let sigma = nd.signum();
+        let (a, b) = (sigma * self.e[0].dot(d), sigma * self.e[1].dot(d));
+        if self.quad {
+            a > 0.0 && b >= 0.0 && sigma * (nd + self.e[2].dot(d)) <= 0.0
+        } else {
+            a >= 0.0 && b >= 0.0 && sigma * self.e[2].dot(d) >= 0.0
+        }
     }
 
     /// The normal n (unnormalised) and the offset n_dot of the crossing distance

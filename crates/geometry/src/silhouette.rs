@@ -1,4 +1,4 @@
-//! Shadow casters and their silhouettes as seen from a point light.
+//! Shadow casters and their silhouettes as seen from a point light or a directional one.
 //!
 //! A [`Caster`] is a validated mesh (edge-manifold, consistently oriented, no degenerate
 //! triangle; closed or open) placed in the world by a `world_from_object` matrix, with what
@@ -11,6 +11,10 @@
 //! `n·S > n·a`, n = (b − a) × (c − a)). A silhouette edge is
 //! * an edge between a light-facing and a non-light-facing triangle, or
 //! * a boundary edge (open meshes) whose one triangle faces the light.
+//!
+//! For a directional light (the sun, [`LightSource::Directional`], light travelling along t) a
+//! triangle faces the light when −t points to its front side, n·(−t) > 0: the homogeneous form
+//! n·ℓ > d·w of both tests ([`LightSource::above`]). Everything below holds for both kinds.
 //!
 //! Each edge is oriented a → b as its light-facing triangle runs it (counter-clockwise seen
 //! from S). Then the shadow plane through S, a and b has normal (a − S) × (b − S), which
@@ -39,6 +43,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::{DVec3, Mat4};
 
+use crate::light::LightSource;
 use crate::mesh::{Aabb, Mesh};
 use crate::topology::{EdgeKind, NO_TWIN, Topology, TopologyError};
 
@@ -92,8 +97,8 @@ pub struct SilhouetteLoop {
 /// The silhouette of one caster for one light position.
 #[derive(Clone, Debug, Default)]
 pub struct Silhouette {
-    /// The light position it was computed for, world units.
-    pub light: DVec3,
+    /// The light it was computed for.
+    pub light: LightSource,
     /// Per triangle, whether it faces the light (the front cap of the shadow volume).
     pub facing: Vec<bool>,
     /// The silhouette edges.
@@ -291,19 +296,28 @@ impl Caster {
     /// lies in this caster's shadow volume. The GPU's compute mode starts every pixel's walk
     /// from this count at the camera. O(triangles) when the segment meets the caster's
     /// bounds, O(1) otherwise.
-    pub fn shadow_count(&self, x: DVec3, light: DVec3) -> u32 {
-        let d = light - x;
-        if !segment_meets_box(x, d, &self.bounds()) {
+    ///
+    /// For a directional light the segment is the ray from `x` toward the light, −t, to
+    /// infinity.
+    pub fn shadow_count(&self, x: DVec3, light: impl Into<LightSource>) -> u32 {
+        let light = light.into();
+        let d = light.toward(x);
+        // The ray's reference point for the edge predicates: the light itself, or `x` for a
+        // light at infinity.
+        let (reference, tmax) = match light {
+            LightSource::Point(s) => (s, 1.0 - 1e-9),
+            LightSource::Directional(_) => (x, f64::INFINITY),
+        };
+        if !segment_meets_box(x, d, tmax.max(1.0), &self.bounds()) {
             return 0;
         }
-        let tmax = 1.0 - 1e-9;
         let mut count = 0;
         for (t, tri) in self.world.triangles.iter().enumerate() {
             if !self.faces(t as u32, light) {
                 continue;
             }
             let p = tri.map(|i| self.world.positions[i as usize].as_dvec3());
-            if let Some((s, _)) = crate::shadow::triangle_crossing(light, p, x, d)
+            if let Some((s, _)) = crate::shadow::triangle_crossing(reference, p, x, d)
                 && s > 0.0
                 && s < tmax
             {
@@ -313,27 +327,37 @@ impl Caster {
         count
     }
 
-    /// Whether triangle `t` faces the light at `light` (strictly).
+    /// Whether triangle `t` faces the light (strictly).
     #[inline]
-    pub fn faces(&self, t: u32, light: DVec3) -> bool {
-        let [x, y, z, d] = self.planes[t as usize];
-        x * light.x + y * light.y + z * light.z > d
+    pub fn faces(&self, t: u32, light: impl Into<LightSource>) -> bool {
+        light.into().above(self.planes[t as usize])
     }
 
-    /// The silhouette for a point light at `light` (world units); see the module doc.
-    pub fn silhouette(&self, light: DVec3) -> Silhouette {
+    /// The silhouette for a light: a point light's position (world units) or a
+    /// [`LightSource`]; see the module doc.
+    pub fn silhouette(&self, light: impl Into<LightSource>) -> Silhouette {
         let mut out = Silhouette::default();
         self.silhouette_into(light, &mut out);
         out
     }
 
     /// [`Caster::silhouette`] into an existing value, reusing its allocations.
-    pub fn silhouette_into(&self, light: DVec3, out: &mut Silhouette) {
+    pub fn silhouette_into(&self, light: impl Into<LightSource>, out: &mut Silhouette) {
+        let light = light.into();
         out.light = light;
         out.facing.clear();
         out.facing.resize(self.planes.len(), false);
-        for (f, &[x, y, z, d]) in out.facing.iter_mut().zip(&self.planes) {
-            *f = x * light.x + y * light.y + z * light.z > d;
+        match light {
+            LightSource::Point(s) => {
+                for (f, &[x, y, z, d]) in out.facing.iter_mut().zip(&self.planes) {
+                    *f = x * s.x + y * s.y + z * s.z > d;
+                }
+            }
+            LightSource::Directional(t) => {
+                for (f, &[x, y, z, _]) in out.facing.iter_mut().zip(&self.planes) {
+                    *f = -(x * t.x + y * t.y + z * t.z) > 0.0;
+                }
+            }
         }
         // Local vectors: pushing into a field of `out` while reading another makes the
         // compiler reload the facing slice on every edge.
@@ -441,7 +465,7 @@ pub struct SilhouetteCache {
 #[derive(Debug)]
 struct CacheEntry {
     version: u64,
-    light_bits: [u64; 3],
+    light_bits: [u64; 4],
     silhouette: Silhouette,
 }
 
@@ -452,12 +476,19 @@ impl SilhouetteCache {
     }
 
     /// The silhouette of the caster with id `caster_id` for `light`, recomputed only when the
-    /// caster's version or the light position differs from the cached one.
-    pub fn get(&mut self, caster_id: u64, caster: &Caster, light: DVec3) -> &Silhouette {
-        let light_bits = [light.x.to_bits(), light.y.to_bits(), light.z.to_bits()];
+    /// caster's version or the light (its position, or its direction) differs from the cached
+    /// one.
+    pub fn get(
+        &mut self,
+        caster_id: u64,
+        caster: &Caster,
+        light: impl Into<LightSource>,
+    ) -> &Silhouette {
+        let light = light.into();
+        let light_bits = light.bits();
         let entry = self.entries.entry(caster_id).or_insert_with(|| CacheEntry {
             version: 0,
-            light_bits: [u64::MAX; 3],
+            light_bits: [u64::MAX; 4],
             silhouette: Silhouette::default(),
         });
         if entry.version != caster.version() || entry.light_bits != light_bits {
@@ -486,15 +517,15 @@ impl SilhouetteCache {
     }
 }
 
-/// Whether the segment `o + s·d`, s ∈ [0, 1], meets the box (slab test, f64, with the box
-/// grown by 10⁻⁶ of its size for the rounding of its f32 corners).
-fn segment_meets_box(o: DVec3, d: DVec3, b: &crate::mesh::Aabb) -> bool {
+/// Whether the segment `o + s·d`, s ∈ [0, `s_max`] (∞ for a ray), meets the box (slab test,
+/// f64, with the box grown by 10⁻⁶ of its size for the rounding of its f32 corners).
+fn segment_meets_box(o: DVec3, d: DVec3, s_max: f64, b: &crate::mesh::Aabb) -> bool {
     if b.is_empty() {
         return false;
     }
     let (min, max) = (b.min.as_dvec3(), b.max.as_dvec3());
     let pad = 1e-6 * (max - min).max_element().max(1.0);
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let (mut lo, mut hi) = (0.0f64, s_max);
     for k in 0..3 {
         let (a, b0, b1) = (o[k], min[k] - pad, max[k] + pad);
         if d[k] == 0.0 {

@@ -22,7 +22,7 @@ fn plane(a: DVec3, b: DVec3, light: DVec3) -> ShadowPlane {
     ShadowPlane {
         a,
         b,
-        light,
+        light: light.into(),
         normal: n.normalize(),
         vertices: [0, 1],
         caster: 0,
@@ -31,7 +31,7 @@ fn plane(a: DVec3, b: DVec3, light: DVec3) -> ShadowPlane {
 
 /// A point of the quad at parameters α, β ≥ 0 with α + β ≥ 1.
 fn quad_point(p: &ShadowPlane, alpha: f64, beta: f64) -> DVec3 {
-    p.light + alpha * (p.a - p.light) + beta * (p.b - p.light)
+    sp(p) + alpha * (p.a - sp(p)) + beta * (p.b - sp(p))
 }
 
 fn sphere_caster() -> Caster {
@@ -64,7 +64,7 @@ fn quads_face_the_lit_side_and_caps_close_the_volume() {
         let polygon_normal = (a - b).cross(af - b) + (af - b).cross(bf - b);
         assert!(polygon_normal.normalize().dot(p.normal) > 0.999);
         // The sphere lies on the shadowed side of each of its silhouette planes.
-        assert!(p.normal.dot(DVec3::ZERO - p.light) < 0.0);
+        assert!(p.normal.dot(DVec3::ZERO - sp(p)) < 0.0);
     }
 
     let (mut front, mut back) = (Vec::new(), Vec::new());
@@ -174,7 +174,7 @@ fn camera_facing_matches_crossing_direction() {
 fn quad_box_overlap(p: &ShadowPlane, bounds: &Aabb) -> f64 {
     let corners = bounds.corners().map(|c| c.as_dvec3());
     let n = p.normal;
-    let side = corners.map(|c| n.dot(c - p.light));
+    let side = corners.map(|c| n.dot(c - sp(p)));
     let mut points = Vec::new();
     for i in 0..8 {
         if side[i] == 0.0 {
@@ -191,10 +191,10 @@ fn quad_box_overlap(p: &ShadowPlane, bounds: &Aabb) -> f64 {
     if points.len() < 3 {
         return 0.0;
     }
-    let (u, v) = (p.a - p.light, p.b - p.light);
+    let (u, v) = (p.a - sp(p), p.b - sp(p));
     let nn = u.cross(v);
     let to_ab = |x: DVec3| {
-        let w = x - p.light;
+        let w = x - sp(p);
         (
             w.cross(v).dot(nn) / nn.length_squared(),
             u.cross(w).dot(nn) / nn.length_squared(),
@@ -317,7 +317,7 @@ fn meshed_planes_are_finer_near_the_light_and_lie_on_the_plane() {
     assert_eq!(m.vertices[1], p.b.as_vec3().extend(1.0));
     let last = &m.vertices[m.vertices.len() - 2..];
     assert_eq!((last[0].w, last[1].w), (0.0, 0.0));
-    let dist = |v: Vec4| (v.truncate().as_dvec3() - p.light).length();
+    let dist = |v: Vec4| (v.truncate().as_dvec3() - sp(p)).length();
     let mut previous_step = 0.0;
     for i in 0..6 {
         let step = dist(m.vertices[2 * i + 2]) - dist(m.vertices[2 * i]);
@@ -332,14 +332,14 @@ fn meshed_planes_are_finer_near_the_light_and_lie_on_the_plane() {
     for v in &m.vertices {
         if v.w == 1.0 {
             // On the supporting plane, up to f32 rounding of coordinates ≤ 60.
-            assert!(p.normal.dot(v.truncate().as_dvec3() - p.light).abs() < 1e-4);
+            assert!(p.normal.dot(v.truncate().as_dvec3() - sp(p)).abs() < 1e-4);
         }
     }
     for t in &m.triangles {
         let [a, b, c] = t.map(|i| {
             let v = m.vertices[i as usize];
             if v.w == 0.0 {
-                p.light + 1e3 * v.truncate().as_dvec3()
+                sp(p) + 1e3 * v.truncate().as_dvec3()
             } else {
                 v.truncate().as_dvec3()
             }
@@ -375,7 +375,7 @@ fn cache_recomputes_only_for_moved_casters_or_a_moved_light() {
     let again_a = cache.get(1, &a, moved).clone();
     cache.get(2, &b, moved);
     assert_eq!(cache.recomputed(), 5);
-    assert_eq!(again_a.light, moved);
+    assert_eq!(again_a.light, moved.into());
     assert!(first_a > 0 && !again_a.edges.is_empty());
     // The cached silhouette equals a fresh one.
     let fresh = a.silhouette(moved);
@@ -383,4 +383,9 @@ fn cache_recomputes_only_for_moved_casters_or_a_moved_light() {
     cache.retain(|id| id == 2);
     cache.get(1, &a, moved);
     assert_eq!(cache.recomputed(), 6);
+}
+
+/// The point light of a shadow plane (these tests use point lights only).
+fn sp(p: impl std::borrow::Borrow<geometry::ShadowPlane>) -> glam::DVec3 {
+    p.borrow().light.point().expect("a point light")
 }

@@ -163,9 +163,9 @@ fn distance_to_segment(x: DVec3, p: DVec3, q: DVec3, ray: bool) -> f64 {
 
 /// Distance from `x` to the semi-infinite quad of a shadow plane.
 fn distance_to_plane(x: DVec3, p: &ShadowPlane) -> f64 {
-    let (u, v) = (p.a - p.light, p.b - p.light);
+    let (u, v) = (p.a - sp(p), p.b - sp(p));
     let n = u.cross(v);
-    let w = x - p.light;
+    let w = x - sp(p);
     let y = w - w.dot(n) / n.length_squared() * n;
     let beta = u.cross(y).dot(n) / n.length_squared();
     let alpha = y.cross(v).dot(n) / n.length_squared();
@@ -588,4 +588,9 @@ fn a_closed_caster_encloses_only_lights_inside_it() {
         !open.encloses(DVec3::new(0.0, 0.0, 0.5)),
         "an open mesh encloses nothing"
     );
+}
+
+/// The point light of a shadow plane (these tests use point lights only).
+fn sp(p: impl std::borrow::Borrow<geometry::ShadowPlane>) -> glam::DVec3 {
+    p.borrow().light.point().expect("a point light")
 }

@@ -121,7 +121,7 @@ fn tetrahedron_silhouette_for_one_and_two_facing_triangles() {
         let tri = mesh.triangles[e.front_triangle as usize];
         let third = *tri.iter().find(|v| !e.vertices.contains(v)).unwrap();
         let c = mesh.positions[third as usize].as_dvec3();
-        assert!(p.normal.dot(c - p.light) < 0.0);
+        assert!(p.normal.dot(c - sp(p)) < 0.0);
         assert_eq!(p.caster, 7);
         assert!((p.normal.length() - 1.0).abs() < 1e-12); // unit up to f64 rounding
     }
@@ -320,4 +320,9 @@ fn uv_sphere_on_axis_has_one_loop_of_segments_edges() {
             assert!(s.loops[0].closed);
         }
     }
+}
+
+/// The point light of a shadow plane (these tests use point lights only).
+fn sp(p: impl std::borrow::Borrow<geometry::ShadowPlane>) -> glam::DVec3 {
+    p.borrow().light.point().expect("a point light")
 }

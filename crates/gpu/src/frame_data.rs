@@ -411,7 +411,7 @@ impl FrameGeometry {
             .iter()
             .map(|l| {
                 let mut constant_r = [[-1.0f32; 4]; 2];
-                if nodes == TAYLOR4_CODE {
+                if nodes == TAYLOR4_CODE && !l.is_directional() {
                     for (k, m) in frame.media.iter().enumerate() {
                         if let Some(r) = m.shape.mean_light_path(l.position) {
                             constant_r[k / 4][k % 4] = r as f32;
@@ -431,7 +431,11 @@ impl FrameGeometry {
                     None => ([0.0; 4], [0.0; 4]),
                 };
                 LightGpu {
-                    position: v4(l.position, 1.0),
+                    // A directional light: its travel direction t, w = 0.
+                    position: match l.directional {
+                        Some(t) => v4(t, 0.0),
+                        None => v4(l.position, 1.0),
+                    },
                     intensity: v4(l.intensity, 0.0),
                     spot_axis,
                     spot_edge,
@@ -468,9 +472,10 @@ impl FrameGeometry {
                 };
                 let sil = cache
                     .silhouettes
-                    .get(silhouette_id(li, key), caster, light.position);
+                    .get(silhouette_id(li, key), caster, light.source());
+                let point = !light.is_directional();
                 // No silhouette edge: check (rarely) for a light the caster encloses.
-                if sil.edges.is_empty() && caster.encloses(light.position) {
+                if point && sil.edges.is_empty() && caster.encloses(light.position) {
                     let object = frame.objects.iter().find(|o| u64::from(o.id.0) == key);
                     let note = geometry::silhouette::enclosed_light_note(
                         &light.name,
@@ -483,7 +488,8 @@ impl FrameGeometry {
                 }
                 // An open object (not a spot's own cone, which surrounds its light by design)
                 // that mostly surrounds the light.
-                if !caster.is_closed()
+                if point
+                    && !caster.is_closed()
                     && let Some(object) = frame.objects.iter().find(|o| u64::from(o.id.0) == key)
                     && let Some(w) = caster.surrounds(light.position)
                 {
@@ -513,7 +519,10 @@ impl FrameGeometry {
         let mut front = Vec::new();
         let mut back = Vec::new();
         for (li, light) in frame.lights.iter().enumerate() {
-            let s = light.position;
+            let source = light.source();
+            // Where cap triangles' edge predicates are taken from: the light, or the camera
+            // for a light at infinity (geometry::shadow::CameraFlip).
+            let reference = source.point().unwrap_or(o);
             let mut g = cache.spare_lights.pop().unwrap_or_default();
             g.clear();
             // Paper mode: (order key, first vertex, vertex count) of each surface in `g.flips`,
@@ -533,16 +542,19 @@ impl FrameGeometry {
                 g.flip_surfaces += planes.len();
                 if compute {
                     // The camera's count, and the surfaces as the compute passes read them.
-                    lights[li].shadow[0] += caster.shadow_count(o, s);
+                    lights[li].shadow[0] += caster.shadow_count(o, source);
                     for p in &planes {
                         let flip = geometry::shadow::CameraFlip::from_plane(p, o);
                         let polygon = [
                             (p.a - o, 1.0),
                             (p.b - o, 1.0),
-                            (p.b - s, 0.0),
-                            (p.a - s, 0.0),
+                            (source.away(p.b), 0.0),
+                            (source.away(p.a), 0.0),
                         ];
-                        g.surfaces.push(SurfaceGpu::new(&flip, &polygon, li as u32));
+                        // A directional light's plane is a triangle: one far vertex, (t, 0).
+                        let corners = if source.is_directional() { 3 } else { 4 };
+                        g.surfaces
+                            .push(SurfaceGpu::new(&flip, &polygon[..corners], li as u32));
                     }
                     if !drawn {
                         front.clear();
@@ -551,7 +563,7 @@ impl FrameGeometry {
                         g.flip_surfaces += front.len();
                         for tri in &front {
                             let p = tri.map(|v| v.truncate().as_dvec3());
-                            let flip = geometry::shadow::CameraFlip::from_triangle(s, p, o);
+                            let flip = geometry::shadow::CameraFlip::from_triangle(reference, p, o);
                             let polygon = p.map(|q| (q - o, 1.0));
                             g.surfaces.push(SurfaceGpu::new(&flip, &polygon, li as u32));
                         }
@@ -561,7 +573,7 @@ impl FrameGeometry {
                 for p in &planes {
                     let quad = p.quad();
                     emit(&quad, &mut g.volume, arr);
-                    let pl = plane_of(p.normal, p.light);
+                    let pl = plane_of(p.normal, p.light.point().unwrap_or(p.a));
                     let flip = |v: glam::Vec4| FlipVertex {
                         position: v.to_array(),
                         plane: pl,
@@ -602,7 +614,7 @@ impl FrameGeometry {
                         emit(tri, &mut g.flips, flip);
                         if paper_order {
                             let centroid = (p[0] + p[1] + p[2]) / 3.0;
-                            paper_items.push((order_key(s, o, centroid), first, 3));
+                            paper_items.push((order_key(source, o, centroid), first, 3));
                         }
                     }
                 }
@@ -687,10 +699,16 @@ fn silhouette_id(li: usize, key: u64) -> u64 {
 }
 
 /// The paper's order key cos(S→O, S→M) for a point M (§5.1.4).
-fn order_key(s: DVec3, o: DVec3, m: DVec3) -> f64 {
-    let (so, sm) = (o - s, m - s);
-    let den = so.length() * sm.length();
-    if den > 0.0 { so.dot(sm) / den } else { 1.0 }
+fn order_key(light: impl Into<geometry::LightSource>, o: DVec3, m: DVec3) -> f64 {
+    match light.into() {
+        geometry::LightSource::Point(s) => {
+            let (so, sm) = (o - s, m - s);
+            let den = so.length() * sm.length();
+            if den > 0.0 { so.dot(sm) / den } else { 1.0 }
+        }
+        // geometry::ShadowPlane::order_key's limit for a light at infinity.
+        geometry::LightSource::Directional(t) => -(m - o).cross(t).length(),
+    }
 }
 
 /// The caster of light `li` with key `key` (an object id, or `u32::MAX` for the spot cone).

@@ -114,6 +114,13 @@ fn fs_fog(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
 // path: f I e(P) T(S, P) / r² · T(O, P), e the soft-spot emission factor (0 where the light is
 // behind the surface or at it).
 fn surface_light(light: LightGpu, s: ViewSample) -> vec3<f32> {
+    if is_directional(light) {
+        // E f(n, −t, v) T_sun(P) T(O, P): no falloff, only bounded media on the sun's path.
+        let t = light.position.xyz;
+        let f = blinn_phong(materials[s.material], s.normal, -t, -s.dir);
+        let tau = sun_optical_depth(s.position, -t) + optical_depth(camera_pos(), s.position);
+        return f * light.intensity.xyz * exp(-tau);
+    }
     let to_light = light.position.xyz - s.position;
     let r2 = dot(to_light, to_light);
     if !(r2 > 0.0) {

@@ -46,9 +46,9 @@ struct MediumGpu {
 
 // Rust twin: `LightGpu` in frame_data.rs.
 struct LightGpu {
-    // position S (xyz), 1
+    // position S (xyz), 1; for a directional light its unit travel direction t (xyz), 0
     position: vec4<f32>,
-    // RGB intensity I, W/sr (xyz), 0
+    // RGB intensity I, W/sr (xyz), 0; a directional light's irradiance E, W/m²
     intensity: vec4<f32>,
     // a spot's axis (xyz) and cos(half-angle) (w); zero for a point light
     spot_axis: vec4<f32>,
@@ -440,6 +440,9 @@ fn inscatter_piece(
     if !(x_b > x_a) {
         return vec3<f32>(0.0);
     }
+    if is_directional(light) {
+        return inscatter_sun(p, i, x_a, x_b, origin, dir, light);
+    }
     if frame.counts.w == 4u && !band {
         let t = inscatter_taylor4(p, i, x_a, x_b, origin, dir, light);
         if t.used {
@@ -500,6 +503,112 @@ fn inscatter_piece(
         sum += (wk * emission) * phase_w(m.phase, sh * sh, ch * ch) * exp(-tau);
     }
     return m.sigma_s.xyz * light.intensity.xyz * (half * sum / s.h);
+}
+
+// Whether `light` is a directional light (the sun): LightGpu.position = (t, 0).
+fn is_directional(light: LightGpu) -> bool {
+    return light.position.w == 0.0;
+}
+
+// The optical depth of the path from `a` toward a light at infinity in the unit direction
+// `toward`: the bounded media it crosses; the global medium does not attenuate the sun's path
+// (docs/scene-format.md; crates/cpu media::sun_optical_depth).
+fn sun_optical_depth(a: vec3<f32>, toward: vec3<f32>) -> vec3<f32> {
+    if frame.counts.y <= 1u {
+        return vec3<f32>(0.0);
+    }
+    let br = line_breaks(a, toward, 0.0, INFINITE_LENGTH);
+    var tau = vec3<f32>(0.0);
+    for (var i = 0u; i + 1u < br.count; i++) {
+        let s0 = br.s[i];
+        let s1 = br.s[i + 1u];
+        if s1 > s0 && s1 < INFINITE_LENGTH {
+            let owner = owner_at(a + (0.5 * (s0 + s1)) * toward);
+            if owner > 0 {
+                tau += medium_kt(owner) * (s1 - s0);
+            }
+        }
+    }
+    return tau;
+}
+
+// σs E p(−t·ω) ∫_{x_a}^{x_b} T_sun(X) T(O, X) dx over part of piece i of the ray, for a
+// directional light (crates/cpu sun.rs): the phase angle is constant along the ray. With no
+// bounded medium T_sun = 1 and the integral is the closed form
+// e^{−τ(O, X(x_a))} (1 − e^{−kt (x_b − x_a)}) / kt; otherwise Gauss–Legendre (16 or 8 nodes) on
+// four equal panels with the exact optical depth toward the sun at every node (an infinite
+// piece is cut where its slowest channel has decayed by e^{−50}).
+fn inscatter_sun(
+    p: Pieces,
+    i: u32,
+    x_a: f32,
+    x_b: f32,
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    light: LightGpu,
+) -> vec3<f32> {
+    let m = media[p.owner[i]];
+    let t = light.position.xyz;
+    // w = (1 + cos α)/2 = |ω − t|²/4 and w̄ = |ω + t|²/4 keep the forward peak precise.
+    let ph = phase_w(m.phase, 0.25 * dot(dir - t, dir - t), 0.25 * dot(dir + t, dir + t));
+    let kt = m.kt.xyz;
+    // τ(O, X) = tau_piece + kt x.
+    let tau_piece = p.tau_a[i] - kt * p.x_a[i];
+    var integral = vec3<f32>(0.0);
+    if frame.counts.y <= 1u {
+        let len = x_b - x_a;
+        for (var c = 0; c < 3; c++) {
+            let k = kt[c];
+            var span = len;
+            if k > 0.0 {
+                let y = k * len;
+                if y < 1e-3 {
+                    span = len * (1.0 - y * (0.5 - y / 6.0));
+                } else {
+                    span = (1.0 - exp(-y)) / k;
+                }
+            }
+            integral[c] = exp(-(tau_piece[c] + k * x_a)) * span;
+        }
+    } else {
+        var b = x_b;
+        if b >= 0.5 * INFINITE_LENGTH {
+            var kmin = INFINITE_LENGTH;
+            for (var c = 0; c < 3; c++) {
+                if kt[c] > 0.0 {
+                    kmin = min(kmin, kt[c]);
+                }
+            }
+            if kmin >= INFINITE_LENGTH {
+                return vec3<f32>(0.0);
+            }
+            b = x_a + 50.0 / kmin;
+        }
+        let n = select(16u, 8u, frame.counts.w == 8u);
+        var nodes16 = GL16_NODES;
+        var weights16 = GL16_WEIGHTS;
+        var nodes8 = GL8_NODES;
+        var weights8 = GL8_WEIGHTS;
+        let panel = 0.25 * (b - x_a);
+        for (var q = 0u; q < 4u; q++) {
+            let mid = x_a + (f32(q) + 0.5) * panel;
+            for (var k = 0u; k < n; k++) {
+                var xk: f32;
+                var wk: f32;
+                if n == 8u {
+                    xk = nodes8[k];
+                    wk = weights8[k];
+                } else {
+                    xk = nodes16[k];
+                    wk = weights16[k];
+                }
+                let x = mid + 0.5 * panel * xk;
+                let tau = tau_piece + kt * x + sun_optical_depth(origin + x * dir, -t);
+                integral += (wk * 0.5 * panel) * exp(-tau);
+            }
+        }
+    }
+    return m.sigma_s.xyz * light.intensity.xyz * (ph * integral);
 }
 
 // The emission factor of light toward the point q (scene::FrameSpot::falloff): 1 for point
@@ -680,7 +789,11 @@ fn inscatter_between(
 }
 
 // The far end of a background ray for light S: 1e6 (1 + |OS|) (crates/cpu analytic).
+// A directional light's closed form integrates to infinity itself.
 fn far_distance(origin: vec3<f32>, light: LightGpu) -> f32 {
+    if is_directional(light) {
+        return INFINITE_LENGTH;
+    }
     return FAR_FACTOR * (1.0 + length(light.position.xyz - origin));
 }
 

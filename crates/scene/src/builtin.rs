@@ -14,6 +14,7 @@
 //! | `many-planes` | Fig. 8c | many shadow planes, a moving light changing colour | 21 180 (20 747) |
 //! | `complex` | Fig. 1 | the bunny and procedural geometry, a moving light | 109 670 (107 514) |
 //! | `bunny-fog` | – | the bunny in fog under a spot light | 3 686 |
+//! | `window-sun` | – | a low sun through a window with mullions into a dusty room | 300 |
 //!
 //! Every scene is 800 × 600 (the paper's size), has a floor to receive shadows and a medium
 //! whose optical depth across the scene is 0.5–1 so that the shafts show.
@@ -44,6 +45,10 @@ const SCENES: &[(&str, &str)] = &[
     ),
     ("complex", include_str!("../../../scenes/complex.toml")),
     ("bunny-fog", include_str!("../../../scenes/bunny-fog.toml")),
+    (
+        "window-sun",
+        include_str!("../../../scenes/window-sun.toml"),
+    ),
 ];
 
 /// The mesh files the built-in scenes name, as written in them (relative to `scenes/`).
@@ -58,7 +63,7 @@ const FILES: &[(&str, &[u8])] = &[
     ),
 ];
 
-const NAMES: [&str; 7] = [
+const NAMES: [&str; 8] = [
     "sphere-spot",
     "stacked-planes",
     "two-pens",
@@ -66,6 +71,7 @@ const NAMES: [&str; 7] = [
     "many-planes",
     "complex",
     "bunny-fog",
+    "window-sun",
 ];
 
 /// The names of the built-in scenes, in the order of the table above.

@@ -185,6 +185,7 @@ pub(crate) enum LightType {
     #[default]
     Point,
     Spot,
+    Directional,
 }
 
 #[derive(Debug, Deserialize)]
@@ -193,8 +194,14 @@ pub(crate) struct LightFile {
     pub name: Option<String>,
     #[serde(rename = "type")]
     pub kind: Option<LightType>,
-    pub position: V3,
-    pub intensity: V3,
+    /// Required for point and spot lights, refused for directional ones (checked by the
+    /// loader, which reports a missing one as serde would).
+    pub position: Option<V3>,
+    /// As `position`.
+    pub intensity: Option<V3>,
+    /// Directional lights only (required there), W/m².
+    pub irradiance: Option<V3>,
+    /// The spot axis, or the travel direction of a directional light.
     pub direction: Option<V3>,
     pub cone_angle: Option<f64>,
     pub soft_edge: Option<f64>,
@@ -208,6 +215,7 @@ pub(crate) struct LightFile {
 pub(crate) struct LightAnimationFile {
     pub position: Option<TrackFile<V3>>,
     pub intensity: Option<TrackFile<V3>>,
+    pub irradiance: Option<TrackFile<V3>>,
     pub direction: Option<TrackFile<V3>>,
 }
 

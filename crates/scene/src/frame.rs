@@ -1,23 +1,30 @@
 //! The scene evaluated at one time: what every renderer draws.
 //!
 //! [`Scene::frame`] samples every track at time t (seconds) and returns world-space values:
-//! the camera, each light's position, RGB intensity and spot cone, the global medium, each
-//! bounded medium's shape moved by its track, each object's world-space mesh and transform.
+//! the camera, each light's position, RGB intensity and spot cone (or, for a directional
+//! light, its unit travel direction and irradiance), the global medium, each bounded medium's
+//! shape moved by its track, each object's world-space mesh and transform.
 //!
 //! **Change detection.** Silhouettes need recomputing only for casters that moved, or for every
 //! caster of a light that moved (docs/architecture.md §5). Frames are stateless values, so each
 //! object, light and medium carries a `version`: a 64-bit FNV-1a hash of the bit patterns of
-//! its placement (the world transform; the light position and spot axis; the shape). Equal
+//! its placement (the world transform; the light position, spot axis and a directional
+//! light's direction; the shape). Equal
 //! versions mean bit-identical placement; compare a frame's versions with those cached from an
 //! earlier frame ([`FrameObject::moved_since`]). Static things have the same version at every t.
 //!
 //! **Spot cones.** A spot light's open-cone caster ([`FrameSpot::caster`]) shadows only its own
 //! light and is never drawn; [`Frame::casters`] lists, for one light, the objects that cast
-//! shadows plus that light's cone.
+//! shadows plus that light's cone. A directional light never has a cone.
+//!
+//! **Directional lights.** A light at infinity ([`FrameLight::directional`]) has a unit
+//! travel direction t and no position ([`FrameLight::position`] is zero); its
+//! [`FrameLight::intensity`] is an irradiance (W/m²), and [`FrameLight::source`] gives the
+//! shadow geometry's [`LightSource::Directional`].
 
 use std::sync::Arc;
 
-use geometry::Mesh;
+use geometry::{LightSource, Mesh};
 use glam::{DMat4, DQuat, DVec3};
 use scatter::{ConvexShape, Medium};
 
@@ -66,20 +73,45 @@ pub struct FrameLight {
     pub index: usize,
     /// Name.
     pub name: String,
-    /// Position S, metres.
+    /// Position S, metres. `DVec3::ZERO` for a directional light, which has none (use
+    /// [`FrameLight::source`] rather than this where a light may be directional).
     pub position: DVec3,
-    /// RGB radiant intensity I, W/sr.
+    /// Point and spot lights: RGB radiant intensity I, W/sr. Directional light: RGB
+    /// irradiance E, W/m², on a surface facing the light (normal along −t), before any
+    /// attenuation.
     pub intensity: DVec3,
-    /// The cone, for a spot light.
+    /// The cone, for a spot light (never for a directional light).
     pub spot: Option<FrameSpot>,
-    /// Hash of position and spot axis (see the module doc): silhouettes depend on nothing else.
+    /// For a directional light, the unit vector t along which its light travels at this time
+    /// (the light comes from −t); `None` for point and spot lights. A sample of the direction
+    /// track that is zero (antiparallel keys, halfway) gives −Y.
+    pub directional: Option<DVec3>,
+    /// Hash of position, spot axis and directional direction (see the module doc): silhouettes
+    /// depend on nothing else.
     pub version: u64,
 }
 
 impl FrameLight {
-    /// The fraction of the intensity emitted toward the world point `p`: 1 for a point light;
-    /// for a spot, [`FrameSpot::falloff`] of the direction S→p.
+    /// The light as the shadow geometry sees it: [`LightSource::Directional`]`(t)` for a
+    /// directional light, else [`LightSource::Point`]`(position)`.
+    pub fn source(&self) -> LightSource {
+        match self.directional {
+            Some(t) => LightSource::Directional(t),
+            None => LightSource::Point(self.position),
+        }
+    }
+
+    /// Whether this is a directional light (a light at infinity).
+    pub fn is_directional(&self) -> bool {
+        self.directional.is_some()
+    }
+
+    /// The fraction of the intensity emitted toward the world point `p`: 1 for a point or
+    /// directional light; for a spot, [`FrameSpot::falloff`] of the direction S→p.
     pub fn emission_toward(&self, p: DVec3) -> f64 {
+        if self.is_directional() {
+            return 1.0;
+        }
         match &self.spot {
             None => 1.0,
             Some(spot) => spot.falloff((p - self.position).normalize_or_zero()),
@@ -265,7 +297,8 @@ pub struct Caster<'a> {
 
 impl Frame {
     /// The shadow casters of light `light`: every object with `casts_shadow`, then the light's
-    /// own cone if it is a spot. Empty for an out-of-range index.
+    /// own cone if it is a spot (a directional light has none). Empty for an out-of-range
+    /// index.
     pub fn casters(&self, light: usize) -> Vec<Caster<'_>> {
         let Some(l) = self.lights.get(light) else {
             return Vec::new();
@@ -330,9 +363,26 @@ impl Scene {
             .iter()
             .enumerate()
             .map(|(index, l)| {
-                let position = l.position.sample(t);
                 let intensity = l.intensity.sample(t);
                 let mut h = Fnv::new();
+                if let Some(d) = &l.directional {
+                    // A light at infinity: no position, no cone; its direction is its
+                    // placement. The leading infinity (no coordinate of a point light is one)
+                    // keeps it from sharing a version with a point light at S = t.
+                    let direction = d.sample(t).normalize_or(DVec3::NEG_Y);
+                    h.f64(f64::INFINITY);
+                    h.vec(direction);
+                    return FrameLight {
+                        index,
+                        name: l.name.clone(),
+                        position: DVec3::ZERO,
+                        intensity,
+                        spot: None,
+                        directional: Some(direction),
+                        version: h.finish(),
+                    };
+                }
+                let position = l.position.sample(t);
                 h.vec(position);
                 let spot = l.spot.as_ref().map(|s| {
                     let direction = s.direction().sample(t).normalize_or(DVec3::NEG_Y);
@@ -360,6 +410,7 @@ impl Scene {
                     position,
                     intensity,
                     spot,
+                    directional: None,
                     version: h.finish(),
                 }
             })

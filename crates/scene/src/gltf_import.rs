@@ -9,8 +9,10 @@
 //!   intensity is radiometric (W/sr), so I = colour × intensity / 683, 683 lm/W being the
 //!   luminous efficacy of the 555 nm light that defines the candela ([`LUMENS_PER_WATT`]).
 //!   Spot cones: `cone_angle` = outerConeAngle, `soft_edge` = outer − inner. `range` is
-//!   ignored (the paper's lights have none). Directional lights cannot be represented (the
-//!   method needs a light position) and are skipped with a note in [`Scene::notes`].
+//!   ignored (the paper's lights have none). Directional lights become directional
+//!   [`Light`]s: glTF gives their intensity in lux (lm/m²), so the irradiance is
+//!   E = colour × intensity / 683 W/m² by the same convention, and their light travels along
+//!   the node's world −Z axis (normalised); the node's position is not used.
 //! * **Camera**: the first node with a perspective camera: position, −Z view direction, +Y up,
 //!   yfov, znear, zfar, and a resolution of 600 pixels high with its aspect ratio (800 × 600
 //!   when none). Orthographic cameras are skipped with a note.
@@ -19,8 +21,9 @@
 //! derived from the bounding sphere (centre c, radius r) of the meshes are used, each recorded in
 //! [`Scene::notes`]: a camera 2.9 r from c looking at it from the direction (0.5, 0.4, 1), fov
 //! 45°; a global isotropic medium with kt = 0.25 / r (optical depth 0.5 across the scene),
-//! albedo 1; a point light at c + (0, 1.5 r, 0) with intensity π (1.5 r)² W/sr (irradiance π
-//! W/m² at c, so a white diffuse surface there has radiance 1).
+//! albedo 1; when the file has no light at all (point, spot or directional), a point light at
+//! c + (0, 1.5 r, 0) with intensity π (1.5 r)² W/sr (irradiance π W/m² at c, so a white diffuse
+//! surface there has radiance 1).
 
 use std::path::Path;
 
@@ -35,7 +38,8 @@ use crate::limits::Limits;
 use crate::model::{CameraAnimation, Light, Material, Object, ObjectId, Scene, Spot};
 use crate::tonemap::ToneMapping;
 
-/// Lumens per watt at 555 nm: candela → W/sr.
+/// Lumens per watt at 555 nm: candela → W/sr (point and spot lights), lux → W/m² (directional
+/// lights).
 pub const LUMENS_PER_WATT: f64 = 683.0;
 
 fn gltf_error(path: &Path, e: &gltf::Error) -> SceneError {
@@ -155,7 +159,12 @@ pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, Sce
             .map(str::to_owned)
             .unwrap_or_else(|| format!("node{}", node.index()));
         let reach = position.abs().max_element();
-        if (node.light().is_some() || node.camera().is_some())
+        // A directional light has no position: only point and spot lights and cameras are
+        // placed by their node's translation.
+        let placed_light = node
+            .light()
+            .is_some_and(|l| !matches!(l.kind(), gltf::khr_lights_punctual::Kind::Directional));
+        if (placed_light || node.camera().is_some())
             && (reach.is_nan() || reach > geometry::MAX_COORDINATE)
         {
             return Err(SceneError::Gltf {
@@ -171,6 +180,8 @@ pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, Sce
         }
         if let Some(light) = node.light() {
             let c = light.color();
+            // Point and spot: colour × cd / (lm/W) = W/sr. Directional: colour × lux / (lm/W)
+            // = W/m².
             let intensity = DVec3::new(c[0].into(), c[1].into(), c[2].into())
                 * f64::from(light.intensity())
                 / LUMENS_PER_WATT;
@@ -181,48 +192,65 @@ pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, Sce
                 column: 0,
                 message: format!("light `{name}` (node {}): {what}", node.index()),
             };
-            if !position.is_finite() || !intensity.is_finite() || intensity.min_element() < 0.0 {
-                return Err(bad(format!(
-                    "position {position} or intensity {intensity} is not finite and non-negative"
-                )));
-            }
-            let spot = match light.kind() {
+            let (position, spot, directional) = match light.kind() {
                 gltf::khr_lights_punctual::Kind::Directional => {
-                    notes.push(format!(
-                        "directional light `{name}` skipped: crepuscular's lights are point and spot lights"
-                    ));
-                    continue;
-                }
-                gltf::khr_lights_punctual::Kind::Point => None,
-                gltf::khr_lights_punctual::Kind::Spot {
-                    inner_cone_angle,
-                    outer_cone_angle,
-                } => {
-                    let outer = f64::from(outer_cone_angle).to_degrees();
-                    let inner = f64::from(inner_cone_angle).to_degrees();
-                    if !(outer > 0.0 && outer <= 85.0) {
+                    if !intensity.is_finite() || intensity.min_element() < 0.0 {
                         return Err(bad(format!(
-                            "outerConeAngle {outer}° is not within (0°, 85°]"
-                        )));
-                    }
-                    if !(inner >= 0.0 && inner < outer) {
-                        return Err(bad(format!(
-                            "innerConeAngle {inner}° is not within [0°, outer)"
+                            "irradiance {intensity} W/m² (colour × intensity / {LUMENS_PER_WATT}) is not finite and non-negative"
                         )));
                     }
                     if forward == DVec3::ZERO {
-                        return Err(bad("the node's transform has no −Z direction".into()));
+                        return Err(bad(
+                            "the node's transform has no −Z direction for the directional light to travel along".into(),
+                        ));
                     }
-                    Some(
-                        Spot::new(
-                            Track::constant(forward),
-                            outer,
-                            outer - inner,
-                            Spot::DEFAULT_CONE_LENGTH,
-                            Spot::DEFAULT_CONE_SEGMENTS,
-                        )
-                        .map_err(|e| bad(e.to_string()))?,
-                    )
+                    // At infinity: no position; the light travels along the node's −Z.
+                    (DVec3::ZERO, None, Some(Track::constant(forward)))
+                }
+                kind => {
+                    if !position.is_finite()
+                        || !intensity.is_finite()
+                        || intensity.min_element() < 0.0
+                    {
+                        return Err(bad(format!(
+                            "position {position} or intensity {intensity} is not finite and non-negative"
+                        )));
+                    }
+                    let spot = match kind {
+                        gltf::khr_lights_punctual::Kind::Spot {
+                            inner_cone_angle,
+                            outer_cone_angle,
+                        } => {
+                            let outer = f64::from(outer_cone_angle).to_degrees();
+                            let inner = f64::from(inner_cone_angle).to_degrees();
+                            if !(outer > 0.0 && outer <= 85.0) {
+                                return Err(bad(format!(
+                                    "outerConeAngle {outer}° is not within (0°, 85°]"
+                                )));
+                            }
+                            if !(inner >= 0.0 && inner < outer) {
+                                return Err(bad(format!(
+                                    "innerConeAngle {inner}° is not within [0°, outer)"
+                                )));
+                            }
+                            if forward == DVec3::ZERO {
+                                return Err(bad("the node's transform has no −Z direction".into()));
+                            }
+                            Some(
+                                Spot::new(
+                                    Track::constant(forward),
+                                    outer,
+                                    outer - inner,
+                                    Spot::DEFAULT_CONE_LENGTH,
+                                    Spot::DEFAULT_CONE_SEGMENTS,
+                                )
+                                .map_err(|e| bad(e.to_string()))?,
+                            )
+                        }
+                        gltf::khr_lights_punctual::Kind::Point
+                        | gltf::khr_lights_punctual::Kind::Directional => None,
+                    };
+                    (position, spot, None)
                 }
             };
             lights.push(Light {
@@ -230,6 +258,7 @@ pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, Sce
                 position: Track::constant(position),
                 intensity: Track::constant(intensity),
                 spot,
+                directional,
             });
         }
         if camera.is_none()
@@ -310,7 +339,8 @@ pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, Sce
     };
     if lights.is_empty() {
         notes.push(
-            "no point or spot light in the file: default point light above the meshes".into(),
+            "no light (point, spot or directional) in the file: default point light above the meshes"
+                .into(),
         );
         let d = 1.5 * radius;
         lights.push(Light {
@@ -318,6 +348,7 @@ pub(crate) fn scene_from_gltf(path: &Path, limits: &Limits) -> Result<Scene, Sce
             position: Track::constant(centre + DVec3::new(0.0, d, 0.0)),
             intensity: Track::constant(DVec3::splat(std::f64::consts::PI * d * d)),
             spot: None,
+            directional: None,
         });
     }
     notes.push("glTF has no participating medium: default isotropic global medium".into());

@@ -1,16 +1,19 @@
 //! The scene model of crepuscular: what is rendered, read from human-written TOML files, glTF
 //! files or built-in names, and evaluated at a time t into the [`Frame`] every renderer draws.
 //!
-//! * [`Scene`] ([`model`]): a camera, point and spot [`Light`]s, a global [`scatter::Medium`] and
+//! * [`Scene`] ([`model`]): a camera, point, spot and directional [`Light`]s (a directional
+//!   light, the sun, is at infinity: [`Light::directional`], [`FrameLight::source`]), a global
+//!   [`scatter::Medium`] and
 //!   bounded convex media ([`BoundedMedium`]: box, sphere, convex mesh), [`Object`]s (a mesh file
 //!   or a primitive, a transform, a Blinn–Phong [`Material`], `casts_shadow`), exposure and tone
-//!   mapping, and keyframe [`animation`] of light position and colour, object translation and
-//!   rotation, medium position and the camera.
+//!   mapping, and keyframe [`animation`] of light position, direction and colour, object
+//!   translation and rotation, medium position and the camera.
 //! * Scene files: TOML, format documented in `docs/scene-format.md`. Unknown keys are errors,
 //!   and every error reads `file:line:column: field: message` ([`SceneError`]).
 //!   [`Scene::from_file`], [`Scene::from_toml_str`].
-//! * glTF: [`Scene::from_gltf`] imports meshes, base colours, KHR_lights_punctual point and
-//!   spot lights and the first perspective camera; an object of a scene file may also name a
+//! * glTF: [`Scene::from_gltf`] imports meshes, base colours, KHR_lights_punctual point, spot
+//!   and directional lights and the first perspective camera; an object of a scene file may
+//!   also name a
 //!   `.gltf`/`.glb` mesh.
 //! * Built-in scenes reproducing the paper's figures ([`builtin`]), embedded in the binary.
 //! * [`Scene::frame`]: world-space camera, lights, media and meshes at time t, with versions
@@ -19,7 +22,7 @@
 //!   renderers agree pixel for pixel.
 //!
 //! Units: metres, seconds, degrees in files (radians where a field says so), radiant intensity
-//! in W/sr, extinction kt per metre. Reference: Biri, Arquès & Michelin, "Real time rendering of
+//! in W/sr (a directional light's irradiance in W/m²), extinction kt per metre. Reference: Biri, Arquès & Michelin, "Real time rendering of
 //! atmospheric scattering and volumetric shadows", Journal of WSCG 14 (2006).
 
 pub mod animation;
@@ -41,6 +44,7 @@ pub use animation::{Interpolation, Key, Track, Wrap};
 pub use camera::{Camera, Ray};
 pub use error::{Location, SceneError};
 pub use frame::{Caster, CasterId, Frame, FrameLight, FrameMedium, FrameObject, FrameSpot};
+pub use gltf_import::LUMENS_PER_WATT;
 pub use limits::{LIMIT_NAMES, Limits, OverBudget};
 pub use model::{
     BoundedMedium, CameraAnimation, Light, Material, Object, ObjectId, Scene, Spot, SpotError,

@@ -7,10 +7,13 @@
 //! 2. **Shape**: the document is deserialized into the serde types of [`crate::file`], which
 //!    deny unknown keys; unknown keys, wrong types and missing required keys point at the
 //!    offending key or value, and the error names its key path.
-//! 3. **Meaning**: every number is checked (finite; kt ≥ 0; albedo in [0, 1]; |g| < 1; vectors
-//!    that must be directions non-zero; angles, sizes and counts in range), mesh files are
-//!    resolved relative to the scene file's directory and loaded. The error points at the value
-//!    (at the component, for a bad entry of an RGB triple) and names its key path.
+//! 3. **Meaning**: every number is checked (finite; kt ≥ 0; albedo in [0, 1]; |g| < 1;
+//!    intensity and irradiance ≥ 0; vectors that must be directions non-zero, a directional
+//!    light's at least `MIN_LENGTH` long; angles, sizes and counts in range), keys that a kind
+//!    of light does not use are refused (a directional light's `position`, `intensity` and
+//!    cone keys; a point light's `direction`; `irradiance` on a point or spot light), mesh files
+//!    are resolved relative to the scene file's directory and loaded. The error points at the
+//!    value (at the component, for a bad entry of an RGB triple) and names its key path.
 //!
 //! Nothing panics on bad input: every failure is a [`SceneError`].
 
@@ -292,6 +295,9 @@ impl Cx<'_, '_> {
             if let Some(s) = &l.spot {
                 see(s.direction().end());
             }
+            if let Some(d) = &l.directional {
+                see(d.end());
+            }
         }
         for o in &objects {
             see(o.translation.end());
@@ -553,9 +559,49 @@ impl Cx<'_, '_> {
         })
     }
 
+    /// The travel direction t of a directional light: a vector of the scene-scale range
+    /// ([`Cx::point3`]) at least [`MIN_LENGTH`] long, normalised.
+    fn travel_direction(&self, f: &FieldPath, v: V3) -> R<DVec3> {
+        let d = self.point3(f, v)?;
+        let length = d.length();
+        if length >= MIN_LENGTH {
+            Ok(d.normalize())
+        } else if length == 0.0 {
+            self.err(f, "a directional light's direction must be non-zero")
+        } else {
+            self.err(
+                f,
+                format!(
+                    "a directional light's direction must be non-zero: its length {length:e} is below the scene-scale minimum {MIN_LENGTH:e} (see docs/scene-format.md, \"Ranges and budgets\")"
+                ),
+            )
+        }
+    }
+
     fn light(&self, f: &FieldPath, i: usize, l: LightFile) -> R<Light> {
-        let position = self.point3(&f.key("position"), l.position)?;
-        let intensity = self.nonneg3(&f.key("intensity"), l.intensity, "intensity")?;
+        let kind = l.kind.unwrap_or_default();
+        if kind == LightType::Directional {
+            return self.directional_light(f, i, l);
+        }
+        const IRRADIANCE_ONLY: &str = "is only used by directional lights (add type = \"directional\"); a point or spot light's strength is `intensity`, in W/sr";
+        if l.irradiance.is_some() {
+            return self.err(&f.key("irradiance"), IRRADIANCE_ONLY);
+        }
+        if let Some(a) = &l.animation
+            && a.irradiance.is_some()
+        {
+            return self.err(&f.key("animation").key("irradiance"), IRRADIANCE_ONLY);
+        }
+        // Required for point and spot lights; optional in the file's types only because a
+        // directional light has neither, so a missing one reads as serde's missing key would.
+        let Some(position) = l.position else {
+            return self.err(f, "missing field `position`");
+        };
+        let Some(intensity) = l.intensity else {
+            return self.err(f, "missing field `intensity`");
+        };
+        let position = self.point3(&f.key("position"), position)?;
+        let intensity = self.nonneg3(&f.key("intensity"), intensity, "intensity")?;
         let (mut position_track, mut intensity_track) =
             (Track::constant(position), Track::constant(intensity));
         let mut direction_track = None;
@@ -573,10 +619,21 @@ impl Cx<'_, '_> {
                 direction_track = Some((af.key("direction"), tf));
             }
         }
-        let spot = match l.kind.unwrap_or_default() {
+        let spot = match kind {
             LightType::Point => {
+                if l.direction.is_some() {
+                    return self.err(
+                        &f.key("direction"),
+                        "is only used by spot and directional lights (add type = \"spot\" or type = \"directional\")",
+                    );
+                }
+                if let Some((p, _)) = direction_track {
+                    return self.err(
+                        &p,
+                        "is only used by spot and directional lights (add type = \"spot\" or type = \"directional\")",
+                    );
+                }
                 let spot_only = [
-                    ("direction", l.direction.is_some()),
                     ("cone_angle", l.cone_angle.is_some()),
                     ("soft_edge", l.soft_edge.is_some()),
                     ("cone_length", l.cone_length.is_some()),
@@ -588,11 +645,10 @@ impl Cx<'_, '_> {
                         "is only used by spot lights (add type = \"spot\")",
                     );
                 }
-                if let Some((p, _)) = direction_track {
-                    return self.err(&p, "is only used by spot lights (add type = \"spot\")");
-                }
                 None
             }
+            // Handled by `directional_light` above.
+            LightType::Directional => None,
             LightType::Spot => {
                 let Some(d) = l.direction else {
                     return self.err(f, "a spot light needs `direction`");
@@ -671,6 +727,78 @@ impl Cx<'_, '_> {
             position: position_track,
             intensity: intensity_track,
             spot,
+            directional: None,
+        })
+    }
+
+    /// A `type = "directional"` light (the sun): `direction` and `irradiance`, with their
+    /// tracks; it has no position, no radiant intensity and no cone.
+    fn directional_light(&self, f: &FieldPath, i: usize, l: LightFile) -> R<Light> {
+        const NO_POSITION: &str = "a directional light has no position (it is at infinity); `direction` gives the way its light travels";
+        const NOT_INTENSITY: &str =
+            "a directional light's strength is `irradiance` in W/m², not `intensity`";
+        const NO_CONE: &str = "is only used by spot lights; a directional light has no cone";
+        let af = f.key("animation");
+        let mut refused: Vec<(FieldPath, &str)> = [
+            (l.position.is_some(), f.key("position"), NO_POSITION),
+            (l.intensity.is_some(), f.key("intensity"), NOT_INTENSITY),
+            (l.cone_angle.is_some(), f.key("cone_angle"), NO_CONE),
+            (l.soft_edge.is_some(), f.key("soft_edge"), NO_CONE),
+            (l.cone_length.is_some(), f.key("cone_length"), NO_CONE),
+            (l.cone_segments.is_some(), f.key("cone_segments"), NO_CONE),
+            (
+                l.animation.as_ref().is_some_and(|a| a.position.is_some()),
+                af.key("position"),
+                NO_POSITION,
+            ),
+            (
+                l.animation.as_ref().is_some_and(|a| a.intensity.is_some()),
+                af.key("intensity"),
+                NOT_INTENSITY,
+            ),
+        ]
+        .into_iter()
+        .filter(|(given, _, _)| *given)
+        .map(|(_, p, why)| (p, why))
+        .collect();
+        // The first of them in the file.
+        refused.sort_by_key(|(p, _)| self.map.span_of(p).start);
+        if let Some((p, why)) = refused.first() {
+            return self.err(p, *why);
+        }
+        let Some(d) = l.direction else {
+            return self.err(
+                f,
+                "a directional light needs `direction` (the way its light travels; [0, -1, 0] for a sun overhead)",
+            );
+        };
+        let direction = self.travel_direction(&f.key("direction"), d)?;
+        let Some(e) = l.irradiance else {
+            return self.err(
+                f,
+                "a directional light needs `irradiance` (RGB, W/m², on a surface facing the light)",
+            );
+        };
+        let irradiance = self.nonneg3(&f.key("irradiance"), e, "irradiance")?;
+        let (mut direction_track, mut irradiance_track) =
+            (Track::constant(direction), Track::constant(irradiance));
+        if let Some(a) = l.animation {
+            if let Some(tf) = a.direction {
+                direction_track =
+                    self.track(&af.key("direction"), tf, |p, v| self.travel_direction(p, v))?;
+            }
+            if let Some(tf) = a.irradiance {
+                irradiance_track = self.track(&af.key("irradiance"), tf, |p, v| {
+                    self.nonneg3(p, v, "irradiance")
+                })?;
+            }
+        }
+        Ok(Light {
+            name: l.name.unwrap_or_else(|| format!("lights[{i}]")),
+            position: Track::constant(DVec3::ZERO),
+            intensity: irradiance_track,
+            spot: None,
+            directional: Some(direction_track),
         })
     }
 

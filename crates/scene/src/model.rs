@@ -49,11 +49,12 @@ pub struct Scene {
     pub medium: Option<Medium>,
     /// Bounded convex media (`[[media]]`).
     pub media: Vec<BoundedMedium>,
-    /// Point and spot lights (`[[lights]]`).
+    /// Point, spot and directional lights (`[[lights]]`).
     pub lights: Vec<Light>,
     /// Drawn objects and shadow casters (`[[objects]]`).
     pub objects: Vec<Object>,
-    /// Things the loader did not import and said so (a glTF directional light, say).
+    /// Things the loader did not import, or defaulted, and said so (an orthographic glTF
+    /// camera, say).
     pub notes: Vec<String>,
 }
 
@@ -79,18 +80,37 @@ pub struct BoundedMedium {
     pub translation: Option<Track<DVec3>>,
 }
 
-/// A point light, or a spot light when `spot` is set.
+/// A point light, a spot light when `spot` is set, or a directional light (the sun, a light
+/// at infinity) when `directional` is set.
 #[derive(Debug, Clone)]
 pub struct Light {
     /// Name (`name`, default `lights[i]`).
     pub name: String,
-    /// Position S over time, metres.
+    /// Position S over time, metres. Unused for a directional light, which has none (it is at
+    /// infinity): there a constant zero track.
     pub position: Track<DVec3>,
-    /// RGB radiant intensity I over time, W/sr (power per unit solid angle, emitted the same in
-    /// every direction of the light, or of the cone for a spot).
+    /// Point and spot lights: RGB radiant intensity I over time, W/sr (power per unit solid
+    /// angle, emitted the same in every direction of the light, or of the cone for a spot).
+    ///
+    /// Directional light: RGB irradiance E over time, W/m², on a surface facing the light
+    /// (normal along −t), before any attenuation; it does not fall off with distance.
     pub intensity: Track<DVec3>,
-    /// The cone of a spot light.
+    /// The cone of a spot light. `None` for point and directional lights (a directional light
+    /// has no cone; [`Scene::frame`] ignores one set here).
     pub spot: Option<Spot>,
+    /// `Some` for a directional light: the way its light travels over time, the direction t
+    /// from the light toward the scene (the sun's light comes from −t). The track's values are
+    /// non-zero; they are normalised when sampled ([`crate::FrameLight::directional`] is a unit
+    /// vector). For a directional light `position` is unused and `intensity` is the irradiance
+    /// in W/m². `None` for point and spot lights.
+    pub directional: Option<Track<DVec3>>,
+}
+
+impl Light {
+    /// Whether this is a directional light (`directional` is set).
+    pub fn is_directional(&self) -> bool {
+        self.directional.is_some()
+    }
 }
 
 /// Why spot-light parameters are not acceptable.
@@ -278,7 +298,8 @@ pub struct Material {
 impl Material {
     /// f · cos θi for unit normal `n`, unit direction to the light `l` and unit direction to the
     /// eye `v`; 0 when the light or the eye is below the surface. Multiply by the light's
-    /// normal irradiance (I e^(−kt r) / r², W/m²) for the reflected radiance.
+    /// normal irradiance (I e^(−kt r) / r², W/m², for a point or spot light; E times the
+    /// transmittance toward the light for a directional one) for the reflected radiance.
     pub fn reflect(&self, n: DVec3, l: DVec3, v: DVec3) -> DVec3 {
         let cos_i = n.dot(l);
         if cos_i <= 0.0 || n.dot(v) <= 0.0 {
@@ -447,6 +468,9 @@ impl Scene {
         let mut end = light.position.end().max(light.intensity.end());
         if let Some(s) = &light.spot {
             end = end.max(s.direction().end());
+        }
+        if let Some(d) = &light.directional {
+            end = end.max(d.end());
         }
         self.duration = self.duration.max(end);
         self.lights.push(light);

@@ -17,6 +17,7 @@ const EXPECTED: &[(&str, usize, f64)] = &[
     ("many-planes", 20_747, 0.10),
     ("complex", 107_514, 0.10),
     ("bunny-fog", 3_686, 0.0),
+    ("window-sun", 300, 0.0),
 ];
 
 fn scenes_dir() -> PathBuf {

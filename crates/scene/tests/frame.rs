@@ -299,6 +299,7 @@ fn scenes_built_in_code_and_edited_fields_stay_consistent() {
         position: scene::Track::constant(DVec3::new(0.0, 3.0, 0.0)),
         intensity: scene::Track::constant(DVec3::ONE),
         spot: Some(spot),
+        directional: None,
     });
     let f = s.frame(0.0);
     assert_eq!(f.objects[0].mesh.bounds().max.y, 0.5);

@@ -1,5 +1,6 @@
 //! glTF import: meshes with their node transforms, base colours, KHR_lights_punctual point and
-//! spot lights (candela → W/sr), the camera, and defaults where the file has none.
+//! spot lights (candela → W/sr) and directional lights (lux → W/m², see also
+//! tests/directional.rs), the camera, and defaults where the file has none.
 //!
 //! The test file is written here by hand: a tetrahedron (4 vertices, 4 triangles) in a base64
 //! data-URI buffer, a material, three lights (point, spot, directional) and a perspective camera.
@@ -133,15 +134,13 @@ fn imports_mesh_colour_lights_and_camera() {
     assert!((o.material.diffuse - DVec3::new(0.2, 0.4, 0.6)).length() < EPS);
     assert!(o.casts_shadow && o.visible);
 
-    // Lights: the point and the spot; the directional one is skipped with a note.
-    assert_eq!(s.lights.len(), 2, "{:?}", s.lights);
-    assert!(
-        s.notes
-            .iter()
-            .any(|n| n.contains("directional") && n.contains("sun")),
-        "{:?}",
-        s.notes
-    );
+    // Lights: the point, the spot and the directional one (an unrotated node: along −Z,
+    // 3 lux of white / 683 lm/W).
+    assert_eq!(s.lights.len(), 3, "{:?}", s.lights);
+    let sun = &f.lights[2];
+    assert_eq!(sun.name, "sun");
+    assert_eq!(sun.directional, Some(DVec3::NEG_Z));
+    assert!((sun.intensity - DVec3::splat(3.0 / 683.0)).length() < EPS);
     let point = &f.lights[0];
     assert_eq!(point.name, "bulb");
     assert!(point.spot.is_none());
@@ -223,7 +222,7 @@ fn scene_file_object_referencing_gltf() {
     assert!((f.objects[1].material.diffuse - DVec3::new(0.9, 0.1, 0.1)).length() < EPS);
     // Scene::from_file dispatches .gltf to the importer.
     let s = Scene::from_file(&gltf).unwrap();
-    assert_eq!(s.lights.len(), 2);
+    assert_eq!(s.lights.len(), 3);
     assert_eq!(s.source.as_deref(), Some(Path::new(&gltf)));
 }
 

@@ -1,5 +1,6 @@
-//! `crepuscular view SCENE`: an interactive window showing a scene with the GPU renderer, its
-//! animation running in real time.
+//! `crepuscular view SCENE`: an interactive window showing a scene with the GPU renderer (or
+//! the analytic CPU renderer: `--renderer cpu`, and the default when the only GPU adapter is a
+//! software rasterizer or there is none; [`cpu_view`]), its animation running in real time.
 //!
 //! Each redraw advances the scene time (real time, pausable; a fixed 1/30 s per frame with
 //! `--frames`), evaluates `Scene::frame(t)`, replaces its camera by the viewer's (the scene's
@@ -25,6 +26,7 @@
 //! the keys change) are the submodules, tested without a window.
 
 mod clock;
+mod cpu_view;
 mod input;
 mod orbit;
 mod state;
@@ -58,7 +60,16 @@ pub enum Mode {
     Compute,
 }
 
-/// Γ evaluator of the GPU renderer (`--evaluator`).
+/// Which renderer draws the window (`--renderer`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ViewRenderer {
+    /// The wgpu renderer, presenting through a GPU surface.
+    Gpu,
+    /// The analytic CPU renderer, drawn into the window without a GPU.
+    Cpu,
+}
+
+/// Γ evaluator (`--evaluator`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Evaluator {
     /// 16-node Gauss–Legendre.
@@ -103,6 +114,31 @@ pub struct Args {
     /// Present without waiting for the display's vertical blank (tearing allowed).
     #[arg(long)]
     pub no_vsync: bool,
+    /// Renderer: gpu, or cpu (the analytic CPU renderer, no GPU needed). Default: gpu when a
+    /// hardware GPU adapter exists, cpu when there is none or the only one is a software
+    /// rasterizer (lavapipe, llvmpipe, SwiftShader), said in one line.
+    #[arg(long, value_enum)]
+    pub renderer: Option<ViewRenderer>,
+    /// CPU renderer: while anything changes, draw coarse frames (1/4 of the size per axis),
+    /// then one full frame when it stops.
+    #[arg(long)]
+    pub progressive: bool,
+}
+
+/// The renderer `view` uses when `--renderer` is not given (see [`Args::renderer`]), with the
+/// note that says why when it is the CPU one.
+fn default_renderer() -> (ViewRenderer, Option<String>) {
+    match GpuContext::new(&gpu::ContextOptions::default()) {
+        Ok(context) if context.info.device_type == wgpu::DeviceType::Cpu => (
+            ViewRenderer::Cpu,
+            Some(crate::render::software_adapter_note(&context.info.name)),
+        ),
+        Ok(_) => (ViewRenderer::Gpu, None),
+        Err(err) => (
+            ViewRenderer::Cpu,
+            Some(format!("{err}; drawing with the analytic CPU renderer")),
+        ),
+    }
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -150,7 +186,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )
     })?;
     event_loop.set_control_flow(ControlFlow::Wait);
+    let renderer = match args.renderer {
+        Some(r) => r,
+        None => {
+            let (r, note) = default_renderer();
+            if let Some(note) = note {
+                eprintln!("note: {note}");
+            }
+            r
+        }
+    };
+    if renderer == ViewRenderer::Gpu && args.progressive {
+        eprintln!("note: --progressive applies to the CPU renderer only");
+    }
     let mut app = App {
+        renderer,
+        cpu: None,
         state,
         size,
         args,
@@ -208,6 +259,9 @@ struct LastFrame {
 }
 
 struct App {
+    renderer: ViewRenderer,
+    /// The window's CPU renderer, when it is the one.
+    cpu: Option<cpu_view::CpuView>,
     state: ViewState,
     size: (u32, u32),
     args: Args,
@@ -254,7 +308,27 @@ fn pick_surface_format(formats: &[wgpu::TextureFormat]) -> Option<wgpu::TextureF
         .or_else(|| formats.first().copied())
 }
 
+/// The CPU evaluator of the viewer's GPU evaluator setting (E cycles gl16, gl8, taylor4).
+fn cpu_method(method: GpuMethod) -> scatter::Method {
+    match method {
+        GpuMethod::Gl16 => scatter::Method::Gl16,
+        GpuMethod::Gl8 => scatter::Method::Gl8,
+        GpuMethod::Taylor4 => scatter::Method::Taylor4,
+    }
+}
+
 impl App {
+    /// The size frames are drawn at: the GPU surface's, or the window's.
+    fn window_size(&self) -> (u32, u32) {
+        if let Some(g) = self.gpu.as_ref() {
+            return (g.config.width, g.config.height);
+        }
+        self.window.as_ref().map_or(self.size, |w| {
+            let s = w.inner_size();
+            (s.width, s.height)
+        })
+    }
+
     fn fail(&mut self, event_loop: &ActiveEventLoop, err: anyhow::Error) {
         if self.error.is_none() {
             self.error = Some(err);
@@ -273,6 +347,22 @@ impl App {
                 .create_window(attributes)
                 .map_err(|err| anyhow!("cannot open a window: {err}"))?,
         );
+        if self.renderer == ViewRenderer::Cpu {
+            self.cpu = Some(cpu_view::CpuView::new(&window)?);
+            let size = window.inner_size();
+            eprintln!(
+                "view: {} on the analytic CPU renderer ({} threads), window {}x{}",
+                self.state.scene.name,
+                rayon::current_num_threads(),
+                size.width,
+                size.height
+            );
+            if self.args.frames.is_none() {
+                println!("{CONTROLS}");
+            }
+            self.window = Some(window);
+            return Ok(());
+        }
         let options = gpu::ContextOptions::default();
         let instance = gpu::context::instance_for_display(
             &options,
@@ -397,9 +487,44 @@ impl App {
             .last_redraw
             .map_or(0.0, |last| (now - last).as_secs_f64());
         self.last_redraw = Some(now);
+        // Whether the scene changes under the frame: coarse frames for `--progressive`.
+        let changing = self.state.needs_redraw();
         self.state.tick(seconds);
         let window = self.window.as_ref().expect("window opened before redraw");
         let inner = window.inner_size();
+        if let Some(view) = self.cpu.as_mut() {
+            let (width, height) = (inner.width, inner.height);
+            if width == 0 || height == 0 || (self.occluded && !fixed_steps) {
+                return Ok(false);
+            }
+            let frame = self.state.frame(width, height);
+            let coarse = self.args.progressive && changing && !fixed_steps;
+            let ms = view
+                .draw(&frame, width, height, cpu_method(self.state.method), coarse)
+                .with_context(|| {
+                    format!(
+                        "rendering {} at t = {:.3} s",
+                        self.state.scene.name, frame.time
+                    )
+                })?;
+            self.state.drawn();
+            self.last_frame = Some(LastFrame {
+                width,
+                height,
+                time: frame.time,
+                tone_mapping: frame.tone_mapping,
+                settings: format!("cpu {}", self.state.method.name()),
+            });
+            self.frames_done += 1;
+            self.render_ms_sum += ms;
+            self.last_render_ms = ms;
+            self.started.get_or_insert_with(Instant::now);
+            if let Some(rate) = self.meter.record(ms, wall) {
+                self.rate = Some(rate);
+                self.update_title();
+            }
+            return Ok(true);
+        }
         let gpu = self.gpu.as_mut().expect("gpu opened before redraw");
         let presentable = inner.width > 0 && inner.height > 0 && !self.occluded;
         if presentable && (gpu.config.width, gpu.config.height) != (inner.width, inner.height) {
@@ -495,7 +620,11 @@ impl App {
             scene: &self.state.scene.name,
             rate: self.rate,
             time: &self.state.time,
-            shadow_mode: self.state.shadow_mode.name(),
+            shadow_mode: if self.cpu.is_some() {
+                "cpu"
+            } else {
+                self.state.shadow_mode.name()
+            },
             evaluator: self.state.method.name(),
             exposure: self.state.exposure,
         });
@@ -503,18 +632,39 @@ impl App {
     }
 
     fn save_screenshot(&self, path: &std::path::Path) -> anyhow::Result<()> {
-        let (Some(gpu), Some(last)) = (self.gpu.as_ref(), self.last_frame.as_ref()) else {
+        let Some(last) = self.last_frame.as_ref() else {
             bail!(
                 "no frame was presented, so there is no screenshot for {}",
                 path.display()
             );
         };
-        let target = gpu
-            .renderer
-            .hdr_target()
-            .ok_or_else(|| anyhow!("the renderer has no frame to save"))?;
-        let rgb = target.read_rgb(&gpu.context)?;
-        let image = cpu::Image::from_pixels(last.width as usize, last.height as usize, rgb)?;
+        let image = if let Some(view) = self.cpu.as_ref() {
+            // The last full-resolution frame (a coarse one is never saved), or this state's.
+            match view.last_full.as_ref() {
+                Some(image) if !view.owes_full => image.clone(),
+                _ => {
+                    let frame = self.state.frame(last.width, last.height);
+                    let world = cpu::World::try_new(&frame).map_err(|e| anyhow!("{e}"))?;
+                    let options = cpu::AnalyticOptions {
+                        method: cpu_method(self.state.method),
+                        ..Default::default()
+                    };
+                    let (w, h) = (last.width as usize, last.height as usize);
+                    cpu::analytic::render(&world, w, h, &options).0
+                }
+            }
+        } else {
+            let gpu = self
+                .gpu
+                .as_ref()
+                .ok_or_else(|| anyhow!("no GPU was opened, so there is no screenshot"))?;
+            let target = gpu
+                .renderer
+                .hdr_target()
+                .ok_or_else(|| anyhow!("the renderer has no frame to save"))?;
+            let rgb = target.read_rgb(&gpu.context)?;
+            cpu::Image::from_pixels(last.width as usize, last.height as usize, rgb)?
+        };
         crate::render::write_image(path, &image, &last.tone_mapping)?;
         eprintln!(
             "wrote {} ({}x{}, t = {:.3} s, {}, EV {:+.1})",
@@ -529,8 +679,21 @@ impl App {
     }
 
     fn print_summary(&self) {
-        let (Some(gpu), Some(started)) = (self.gpu.as_ref(), self.started) else {
+        let Some(started) = self.started else {
             return;
+        };
+        let (width, height, on) = match (self.gpu.as_ref(), self.last_frame.as_ref()) {
+            (Some(gpu), _) => (
+                gpu.config.width,
+                gpu.config.height,
+                gpu.context.adapter_description(),
+            ),
+            (None, Some(last)) => (
+                last.width,
+                last.height,
+                "the analytic CPU renderer".to_string(),
+            ),
+            (None, None) => return,
         };
         let mean_ms = self.render_ms_sum / f64::from(self.frames_done.max(1));
         // The clock started when the first frame was done, so the wall time covers frames 2..N.
@@ -541,12 +704,8 @@ impl App {
             "one frame, no rate".to_string()
         };
         eprintln!(
-            "view: {} frames of {} at {}x{} on {}: {fps}, mean render {mean_ms:.1} ms",
-            self.frames_done,
-            self.state.scene.name,
-            gpu.config.width,
-            gpu.config.height,
-            gpu.context.adapter_description()
+            "view: {} frames of {} at {width}x{height} on {on}: {fps}, mean render {mean_ms:.1} ms",
+            self.frames_done, self.state.scene.name,
         );
     }
 
@@ -568,10 +727,7 @@ impl App {
             Effect::Quit => event_loop.exit(),
             Effect::Help => println!("{CONTROLS}"),
             Effect::PrintCamera => {
-                let (w, h) = self
-                    .gpu
-                    .as_ref()
-                    .map_or(self.size, |g| (g.config.width, g.config.height));
+                let (w, h) = self.window_size();
                 let camera = self.state.frame(w, h).camera;
                 let whose = if self.state.camera.is_free() {
                     "the viewer's"
@@ -689,13 +845,13 @@ impl ApplicationHandler for App {
             }
             WindowEvent::CursorMoved { position, .. } => {
                 if let Some((kind, dx, dy)) = self.state.drag.moved(position.x, position.y) {
-                    let height = self.gpu.as_ref().map_or(self.size.1, |g| g.config.height);
+                    let height = self.window_size().1;
                     self.state.drag_moved(kind, dx, dy, height);
                 }
             }
             WindowEvent::MouseWheel { delta, .. } => self.state.wheel(wheel_lines(delta)),
             WindowEvent::RedrawRequested => {
-                if self.gpu.is_none() {
+                if self.gpu.is_none() && self.cpu.is_none() {
                     return;
                 }
                 match self.redraw() {
@@ -715,7 +871,9 @@ impl ApplicationHandler for App {
         let Some(window) = self.window.as_ref() else {
             return;
         };
-        if self.args.frames.is_some() || self.state.needs_redraw() {
+        // A coarse frame of `--progressive` is followed by a full one once nothing changes.
+        let owes_full = self.cpu.as_ref().is_some_and(|v| v.owes_full);
+        if self.args.frames.is_some() || self.state.needs_redraw() || owes_full {
             window.request_redraw();
         } else {
             // Paused and unchanged: the next real-time step starts from the next change.

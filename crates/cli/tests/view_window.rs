@@ -87,7 +87,7 @@ fn display() -> Option<Display> {
 
 fn view(display: &Display, args: &[&str]) -> Output {
     exe()
-        .arg("view")
+        .args(["view", "--renderer", "gpu"])
         .args(args)
         .env("DISPLAY", &display.name)
         .env_remove("WAYLAND_DISPLAY")
@@ -241,6 +241,7 @@ fn view_without_an_adapter_says_so() {
     let dir = temp_dir("view-noadapter");
     let output = exe()
         .args(["view", "stacked-planes", "--frames", "1", "--size", "64x48"])
+        .args(["--renderer", "gpu"])
         .env("DISPLAY", &display.name)
         .env_remove("WAYLAND_DISPLAY")
         .env_remove("WAYLAND_SOCKET")
@@ -299,4 +300,70 @@ fn view_rejects_bad_arguments_before_opening_a_window() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success());
     assert!(stderr.contains("no-such-scene"), "{stderr}");
+}
+
+/// `view --renderer cpu` needs no GPU or Vulkan driver (the loader is pointed at a driver that
+/// does not exist): its screenshot is `render --renderer cpu` of the same frame. Without
+/// `--renderer` and without an adapter, `view` says so and draws with the CPU renderer too.
+#[test]
+fn view_draws_with_the_cpu_renderer_without_a_gpu() {
+    let Some(display) = display() else {
+        return;
+    };
+    let dir = temp_dir("view-cpu");
+    let scene = dir.join("sliding-sphere.toml");
+    std::fs::write(&scene, ANIMATED_SCENE).unwrap();
+    let rendered = exe()
+        .arg("render")
+        .arg(&scene)
+        .args(["--renderer", "cpu", "--size", SIZE, "--time", "0.5", "-o"])
+        .arg(dir.join("render.png"))
+        .output()
+        .expect("run crepuscular render");
+    assert!(rendered.status.success());
+    let expected = rgb(&dir.join("render.png"));
+    let no_driver = dir.join("no-such-driver.json");
+    for (label, renderer) in [("explicit", Some("cpu")), ("default", None)] {
+        let shot = dir.join(format!("{label}.png"));
+        let mut command = exe();
+        command
+            .arg("view")
+            .arg(&scene)
+            .args(renderer.map(|r| ["--renderer", r]).into_iter().flatten())
+            .args([
+                "--size",
+                SIZE,
+                "--time",
+                "0.3",
+                "--frames",
+                "7",
+                "--screenshot",
+            ])
+            .arg(&shot)
+            .env("DISPLAY", &display.name)
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET")
+            .env("WGPU_BACKEND", "vulkan")
+            .env("VK_ICD_FILENAMES", &no_driver)
+            .env("VK_DRIVER_FILES", &no_driver);
+        let output = command.output().expect("run crepuscular view");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{label}: view failed: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(
+            stderr.contains("7 frames of sliding-sphere at 96x72 on the analytic CPU renderer"),
+            "{label}: {stderr}"
+        );
+        if renderer.is_none() {
+            assert!(stderr.contains("no GPU adapter"), "{label}: {stderr}");
+        }
+        // The same renderer, the same frame: identical pixels.
+        let image = rgb(&shot);
+        assert_eq!(
+            max_step(&image, &expected),
+            0,
+            "{label}: differs from render"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

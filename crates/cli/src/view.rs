@@ -318,6 +318,14 @@ fn cpu_method(method: GpuMethod) -> scatter::Method {
 }
 
 impl App {
+    /// Whether the CPU renderer's next frame would differ from its last: the time runs over
+    /// an animated scene (a static scene's time changes nothing), keys are held, or something
+    /// changed.
+    fn cpu_changing(&self) -> bool {
+        let t = &self.state.time;
+        (!t.paused && t.duration > 0.0) || self.state.held.any() || self.state.needs_redraw_now()
+    }
+
     /// The size frames are drawn at: the GPU surface's, or the window's.
     fn window_size(&self) -> (u32, u32) {
         if let Some(g) = self.gpu.as_ref() {
@@ -449,6 +457,8 @@ impl App {
     }
 
     fn resize(&mut self, size: PhysicalSize<u32>) {
+        // The CPU renderer sizes its buffer from the window at each frame.
+        self.state.invalidate();
         let Some(gpu) = self.gpu.as_mut() else {
             return;
         };
@@ -488,13 +498,17 @@ impl App {
             .map_or(0.0, |last| (now - last).as_secs_f64());
         self.last_redraw = Some(now);
         // Whether the scene changes under the frame: coarse frames for `--progressive`.
-        let changing = self.state.needs_redraw();
+        let changing = self.cpu_changing();
         self.state.tick(seconds);
         let window = self.window.as_ref().expect("window opened before redraw");
         let inner = window.inner_size();
         if let Some(view) = self.cpu.as_mut() {
             let (width, height) = (inner.width, inner.height);
             if width == 0 || height == 0 || (self.occluded && !fixed_steps) {
+                if fixed_steps {
+                    // Nothing to draw into, but `--frames` must still come to its end.
+                    self.frames_done += 1;
+                }
                 return Ok(false);
             }
             let frame = self.state.frame(width, height);
@@ -871,9 +885,14 @@ impl ApplicationHandler for App {
         let Some(window) = self.window.as_ref() else {
             return;
         };
-        // A coarse frame of `--progressive` is followed by a full one once nothing changes.
-        let owes_full = self.cpu.as_ref().is_some_and(|v| v.owes_full);
-        if self.args.frames.is_some() || self.state.needs_redraw() || owes_full {
+        // The CPU renderer redraws only when something changed (a static scene is drawn once,
+        // not at 100% CPU), and a coarse frame of `--progressive` is followed by a full one once
+        // nothing changes; an occluded window waits for the event that uncovers it.
+        let wanted = match self.cpu.as_ref() {
+            Some(view) => !self.occluded && (self.cpu_changing() || view.owes_full),
+            None => self.state.needs_redraw(),
+        };
+        if self.args.frames.is_some() || wanted {
             window.request_redraw();
         } else {
             // Paused and unchanged: the next real-time step starts from the next change.

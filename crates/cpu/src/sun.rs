@@ -22,10 +22,9 @@
 //!   slope where the path starts to leave through another face) and piecewise smooth for
 //!   spheres, so the integral is taken by 16-node Gauss–Legendre, each half refined again
 //!   until two levels agree to 10⁻⁹ relative (at most 10 levels), with the exact τ_sun of
-//!   [`crate::media::MediaField::sun_optical_depth`] at every node. An infinite piece (a miss
-//!   in a bounded medium cannot happen; in the global medium it is the closed-form case only
-//!   when nothing is touched) is mapped to [a, a + 50/kt] first, beyond which its tail is
-//!   below e^{−50}.
+//!   [`crate::media::MediaField::sun_optical_depth`] at every node. A piece longer than 50
+//!   optical depths of its slowest decaying channel (an infinite one included) is cut there
+//!   first: its tail weighs below e^{−50}.
 
 use glam::DVec3;
 
@@ -125,22 +124,18 @@ fn adaptive(
     a: f64,
     b: f64,
 ) -> [f64; 3] {
-    let b = if b.is_finite() {
-        b
-    } else {
-        let kmin = kt.iter().copied().fold(f64::INFINITY, f64::min);
-        if !(kmin > 0.0) {
-            // Some channel has kt = 0 over an infinite piece: its σs is 0 too, and the others
-            // decay; integrate to where the slowest decaying channel is negligible.
-            let kmax = kt.iter().copied().fold(0.0, f64::max);
-            if !(kmax > 0.0) {
-                return [0.0; 3];
-            }
-            a + TAIL_DEPTHS / kmax
-        } else {
-            a + TAIL_DEPTHS / kmin
-        }
-    };
+    // Beyond 50 optical depths of the slowest decaying channel (the least positive kt) the
+    // tail weighs below e^{−50}: cut there, finite or infinite piece alike. A channel with
+    // kt = 0 has σs = 0 and is not needed.
+    let kmin = kt
+        .iter()
+        .copied()
+        .filter(|&k| k > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if !kmin.is_finite() {
+        return [0.0; 3];
+    }
+    let b = b.min(a + TAIL_DEPTHS / kmin);
     let f = |x: f64| -> [f64; 3] {
         let tau_sun = world.media.sun_optical_depth(o + x * w, toward);
         std::array::from_fn(|c| (-(tau_front[c] + kt[c] * (x - piece.x_a) + tau_sun[c])).exp())

@@ -213,3 +213,47 @@ fn window_sun_is_the_configuration_it_names() {
         W * H
     );
 }
+
+#[test]
+fn a_channel_without_extinction_does_not_cut_the_others_short() {
+    // Global fog whose blue channel neither absorbs nor scatters, a sun overhead, the camera
+    // looking at the sky. A ball of (almost) clear medium on the sun's paths sends the pixels
+    // from the closed form to the quadrature; the two must agree: the quadrature's cut of the
+    // infinite piece follows the slowest decaying channel that scatters (red, kt = 0.01), not
+    // the fastest.
+    let scene = |ball: &str| {
+        format!(
+            r#"
+[camera]
+position = [0.0, 1.0, 0.0]
+look_at = [1.0, 1.3, 0.0]
+fov_y = 30.0
+resolution = [6, 4]
+[medium]
+kt = [0.01, 0.5, 0.0]
+albedo = [1.0, 1.0, 1.0]
+[[lights]]
+type = "directional"
+direction = [0.0, -1.0, 0.0]
+irradiance = [1.0, 1.0, 1.0]
+{ball}
+"#
+        )
+    };
+    let (plain, _) = world(&scene(""));
+    let (with_ball, _) = world(&scene(
+        "[[media]]\nkt = [1e-9, 1e-9, 1e-9]\nsphere = { center = [30.0, 60.0, 0.0], radius = 40.0 }",
+    ));
+    let (a, b) = (
+        common::analytic(&plain, 6, 4),
+        common::analytic(&with_ball, 6, 4),
+    );
+    for (p, q) in a.rgb.iter().zip(&b.rgb) {
+        assert!(p[0] > 0.0 && p[1] > 0.0 && p[2] == 0.0, "{p:?}");
+        for c in 0..2 {
+            // 1e-6: the ball's own extinction (1e-9 over < 100 m) and the quadrature's 1e-9.
+            let rel = (f64::from(q[c]) - f64::from(p[c])).abs() / f64::from(p[c]);
+            assert!(rel < 1e-6, "channel {c}: {} against {}", q[c], p[c]);
+        }
+    }
+}

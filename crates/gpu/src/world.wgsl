@@ -536,8 +536,8 @@ fn sun_optical_depth(a: vec3<f32>, toward: vec3<f32>) -> vec3<f32> {
 // directional light (crates/cpu sun.rs): the phase angle is constant along the ray. With no
 // bounded medium T_sun = 1 and the integral is the closed form
 // e^{−τ(O, X(x_a))} (1 − e^{−kt (x_b − x_a)}) / kt; otherwise Gauss–Legendre (16 or 8 nodes) on
-// four equal panels with the exact optical depth toward the sun at every node (an infinite
-// piece is cut where its slowest channel has decayed by e^{−50}).
+// four panels growing by 4× with the exact optical depth toward the sun at every node (a piece
+// is cut where its slowest channel has decayed by e^{−50}).
 fn inscatter_sun(
     p: Pieces,
     i: u32,
@@ -559,7 +559,8 @@ fn inscatter_sun(
         let len = x_b - x_a;
         for (var c = 0; c < 3; c++) {
             let k = kt[c];
-            var span = len;
+            // kt = 0: σs = 0 too, and the span may be infinite (0 · ∞ is NaN).
+            var span = 0.0;
             if k > 0.0 {
                 let y = k * len;
                 if y < 1e-3 {
@@ -571,27 +572,29 @@ fn inscatter_sun(
             integral[c] = exp(-(tau_piece[c] + k * x_a)) * span;
         }
     } else {
-        var b = x_b;
-        if b >= 0.5 * INFINITE_LENGTH {
-            var kmin = INFINITE_LENGTH;
-            for (var c = 0; c < 3; c++) {
-                if kt[c] > 0.0 {
-                    kmin = min(kmin, kt[c]);
-                }
+        // Beyond 50 optical depths of the slowest decaying channel the tail weighs below
+        // e^{−50}: cut there (finite and infinite pieces alike).
+        var kmin = INFINITE_LENGTH;
+        for (var c = 0; c < 3; c++) {
+            if kt[c] > 0.0 {
+                kmin = min(kmin, kt[c]);
             }
-            if kmin >= INFINITE_LENGTH {
-                return vec3<f32>(0.0);
-            }
-            b = x_a + 50.0 / kmin;
         }
+        if kmin >= INFINITE_LENGTH {
+            return vec3<f32>(0.0);
+        }
+        let b = min(x_b, x_a + 50.0 / kmin);
         let n = select(16u, 8u, frame.counts.w == 8u);
         var nodes16 = GL16_NODES;
         var weights16 = GL16_WEIGHTS;
         var nodes8 = GL8_NODES;
         var weights8 = GL8_WEIGHTS;
-        let panel = 0.25 * (b - x_a);
+        // Four panels growing by 4× (1, 4, 16, 64 / 85 of the piece): short ones where the
+        // faster channels decay, long ones for the slowest.
+        var lo = x_a;
+        var len = (b - x_a) / 85.0;
         for (var q = 0u; q < 4u; q++) {
-            let mid = x_a + (f32(q) + 0.5) * panel;
+            let mid = lo + 0.5 * len;
             for (var k = 0u; k < n; k++) {
                 var xk: f32;
                 var wk: f32;
@@ -602,10 +605,12 @@ fn inscatter_sun(
                     xk = nodes16[k];
                     wk = weights16[k];
                 }
-                let x = mid + 0.5 * panel * xk;
+                let x = mid + 0.5 * len * xk;
                 let tau = tau_piece + kt * x + sun_optical_depth(origin + x * dir, -t);
-                integral += (wk * 0.5 * panel) * exp(-tau);
+                integral += (wk * 0.5 * len) * exp(-tau);
             }
+            lo += len;
+            len *= 4.0;
         }
     }
     return m.sigma_s.xyz * light.intensity.xyz * (ph * integral);

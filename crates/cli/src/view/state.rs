@@ -145,6 +145,12 @@ impl ViewState {
         !self.time.paused || self.held.any() || self.dirty
     }
 
+    /// Whether something changed since the last frame (a camera move, a key, a resize),
+    /// leaving aside the running time and held keys.
+    pub fn needs_redraw_now(&self) -> bool {
+        self.dirty
+    }
+
     /// Marks the current state as drawn.
     pub fn drawn(&mut self) {
         self.dirty = false;

@@ -55,6 +55,14 @@
 //!   kt = 0), and the fog term tends to A (kt > 0). The reference integrates to ∞ exactly
 //!   (equiangular θ reaches π/2); the analytic renderer stops at a far distance where the
 //!   remaining tail is below 1e−6 of the ray's total ([`analytic`]).
+//! * **Directional lights** (the sun, light travelling along the unit vector t with irradiance
+//!   E, W/m²; docs/math.md §11): the lights' term becomes
+//!   σs E ∫_piece p(cos α) V(X) T_sun(X) T(O, X) dx with the constant cos α = t·(−ω), V(X) = 1
+//!   when the ray from X toward −t hits no caster, and T_sun the transmittance of that ray
+//!   through the **bounded** media only: the global medium does not attenuate the sun's own
+//!   path (docs/scene-format.md, "Sunlight in the global medium"). Surfaces receive
+//!   V(P) E T_sun(P), no fall-off. A background ray's in-scattering converges through
+//!   e^{−kt x} alone (σs = 0 where kt = 0); both renderers integrate it to ∞.
 //! * **Pixels**: one primary ray per pixel, through the pixel centre (`scene::Camera::primary_ray`);
 //!   no anti-aliasing, in either renderer, so images compare per pixel.
 //!

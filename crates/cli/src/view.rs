@@ -658,13 +658,8 @@ impl App {
                 Some(image) if !view.owes_full => image.clone(),
                 _ => {
                     let frame = self.state.frame(last.width, last.height);
-                    let world = cpu::World::try_new(&frame).map_err(|e| anyhow!("{e}"))?;
-                    let options = cpu::AnalyticOptions {
-                        method: cpu_method(self.state.method),
-                        ..Default::default()
-                    };
-                    let (w, h) = (last.width as usize, last.height as usize);
-                    cpu::analytic::render(&world, w, h, &options).0
+                    let method = cpu_method(self.state.method);
+                    cpu_view::render(&frame, last.width, last.height, method)?
                 }
             }
         } else {

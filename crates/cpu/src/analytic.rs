@@ -671,7 +671,7 @@ impl PieceCtx<'_> {
 }
 
 /// A bounding sphere of a shape (`None` for a polyhedron, whose extent is not known here).
-fn bounding_sphere(shape: &ConvexShape) -> Option<(DVec3, f64)> {
+pub(crate) fn bounding_sphere(shape: &ConvexShape) -> Option<(DVec3, f64)> {
     match shape {
         ConvexShape::Box { min, max } => Some((0.5 * (*min + *max), 0.5 * (*max - *min).length())),
         ConvexShape::Sphere { center, radius } => Some((*center, *radius)),

@@ -187,12 +187,8 @@ fn sun_paths_meet_bounded(
     toward: DVec3,
 ) -> bool {
     world.media.bounded.iter().any(|m| {
-        let (c, r) = match m.shape {
-            scatter::ConvexShape::Box { min, max } => {
-                (0.5 * (min + max), 0.5 * (max - min).length())
-            }
-            scatter::ConvexShape::Sphere { center, radius } => (center, radius),
-            scatter::ConvexShape::Polyhedron { .. } => return true,
+        let Some((c, r)) = crate::analytic::bounding_sphere(&m.shape) else {
+            return true;
         };
         let reach = r * (1.0 + 1e-9) + 1e-9;
         match ray_dir {

@@ -63,12 +63,7 @@ impl CpuView {
         } else {
             (width, height)
         };
-        let world = cpu::World::try_new(frame).map_err(|e| anyhow!("{e}"))?;
-        let options = cpu::AnalyticOptions {
-            method,
-            ..Default::default()
-        };
-        let (image, _) = cpu::analytic::render(&world, rw as usize, rh as usize, &options);
+        let image = render(frame, rw, rh, method)?;
         let ms = start.elapsed().as_secs_f64() * 1e3;
         self.surface
             .resize(w, h)
@@ -88,6 +83,21 @@ impl CpuView {
         }
         Ok(ms)
     }
+}
+
+/// `frame` rendered at `width` × `height` by the analytic renderer with `method`.
+pub fn render(
+    frame: &scene::Frame,
+    width: u32,
+    height: u32,
+    method: scatter::Method,
+) -> anyhow::Result<cpu::Image> {
+    let world = cpu::World::try_new(frame).map_err(|e| anyhow!("{e}"))?;
+    let options = cpu::AnalyticOptions {
+        method,
+        ..Default::default()
+    };
+    Ok(cpu::analytic::render(&world, width as usize, height as usize, &options).0)
 }
 
 /// Tone-maps `image` and writes it into `out`, a `width` × `height` buffer of 0x00RRGGBB

@@ -116,6 +116,109 @@ pub fn visible_grid(seed: u64) -> Vec<GridCase> {
         .collect()
 }
 
+/// One view segment of the height-fog grid (docs/math.md §12): a fog with base height 0, the
+/// camera O at the segment start (x_a = 0, x_b = L), the view direction in the xy-plane at
+/// the elevation `elevation` (radians), and the light at S = O + d ω + h n with n the unit
+/// normal of ω in the xy-plane, turned by `roll` about ω.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeightCase {
+    /// Extinction at the base height, per scene unit.
+    pub kt: f64,
+    /// Scale height H.
+    pub scale: f64,
+    /// Camera height above the base.
+    pub camera_y: f64,
+    /// Elevation of the view direction, radians (−π/2 straight down … π/2 straight up).
+    pub elevation: f64,
+    /// Distance from S to the view line.
+    pub h: f64,
+    /// Signed distance from O to the foot of the perpendicular from S.
+    pub d: f64,
+    /// Roll of S about the view line, radians.
+    pub roll: f64,
+    /// Segment length.
+    pub l: f64,
+}
+
+impl HeightCase {
+    /// The fog profile.
+    pub fn fog(&self) -> crate::HeightFog {
+        crate::HeightFog::new(0.0, self.scale).expect("grid scale heights are positive")
+    }
+    /// Camera position O.
+    pub fn origin(&self) -> DVec3 {
+        DVec3::new(0.0, self.camera_y, 0.0)
+    }
+    /// View direction ω.
+    pub fn dir(&self) -> DVec3 {
+        DVec3::new(self.elevation.cos(), self.elevation.sin(), 0.0)
+    }
+    /// Light position S.
+    pub fn light(&self) -> DVec3 {
+        let w = self.dir();
+        let n = DVec3::new(-w.y, w.x, 0.0);
+        let n = n * self.roll.cos() + DVec3::Z * self.roll.sin();
+        self.origin() + self.d * w + self.h * n
+    }
+    /// The optical depth from the camera to the light.
+    pub fn optical_distance_to_light(&self) -> f64 {
+        let (o, s) = (self.origin(), self.light());
+        let v = s - o;
+        let r = v.length();
+        self.kt * self.fog().column(o, v.y / r, r)
+    }
+}
+
+/// The height-fog grid of docs/math.md §12: 4 kt (0.01 … 2) × 7 scale heights (0.1 … 100) ×
+/// 3 camera heights (−1, 0.5, 3) × 13 elevations (straight down, −60°, −20°, −5°, −1°, −0.1°,
+/// level, and the same up) × 3 h (0.1, 1, 5) × 3 d (−2, 1, 6) × 2 rolls (0, 90°) × 3 L (1, 5, 20),
+/// each jittered by a seeded uniform offset within its cell (as [`visible_grid`]), keeping the
+/// *visible* cases: optical depth from the camera to the light ≤ 5 (beyond it Γ is below e^{−5}
+/// of its glow scale, as in §8). Grazing (|elevation| ≤ 1°) and steep (≥ 60°) rays are both in.
+pub fn height_grid(seed: u64) -> Vec<HeightCase> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let deg = std::f64::consts::PI / 180.0;
+    let kts = [0.01, 0.1, 0.5, 2.0];
+    let scales = [0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0];
+    let ys = [-1.0, 0.5, 3.0];
+    let elevations = [
+        -90.0, -60.0, -20.0, -5.0, -1.0, -0.1, 0.0, 0.1, 1.0, 5.0, 20.0, 60.0, 90.0,
+    ];
+    let mut out = Vec::new();
+    for &kt in &kts {
+        for &scale in &scales {
+            for &camera_y in &ys {
+                for &e in &elevations {
+                    for h in [0.1, 1.0, 5.0] {
+                        for d in [-2.0, 1.0, 6.0] {
+                            for roll in [0.0, 90.0 * deg] {
+                                for l in [1.0, 5.0, 20.0] {
+                                    let mut j = |f: f64| 1.0 + f * rng.random_range(-0.5..0.5);
+                                    let c = HeightCase {
+                                        kt: kt * j(0.5),
+                                        scale: scale * j(0.5),
+                                        camera_y: camera_y * j(0.4),
+                                        elevation: (e * deg * j(0.1))
+                                            .clamp(-90.0 * deg, 90.0 * deg),
+                                        h: h * j(0.5),
+                                        d: d * j(0.5),
+                                        roll: roll * j(0.2),
+                                        l: l * j(0.5),
+                                    };
+                                    if c.optical_distance_to_light() <= 5.0 {
+                                        out.push(c);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Max, 99th percentile and median of a set of relative errors.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ErrorStats {

@@ -13,6 +13,10 @@
 //!
 //! No GPU, no I/O; everything is available in f64 and the per-pixel evaluators also in f32.
 
+// `!(x > 0.0)` is this crate's idiom for "not a positive number, NaN included" (height.rs):
+// the negated comparison is deliberate wherever it appears.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod accuracy;
 pub mod constants;
 mod error;
@@ -20,6 +24,7 @@ pub mod exact;
 mod gamma;
 mod geometry;
 pub mod gl;
+pub mod height;
 pub mod logpole;
 mod medium;
 mod method;
@@ -36,6 +41,7 @@ pub use gamma::{
 };
 pub use geometry::{Segment, SegmentF32};
 pub use gl::{gamma_gl8_f32, gamma_gl16_f32};
+pub use height::HeightFog;
 pub use medium::Medium;
 pub use method::Method;
 pub use phase::Phase;

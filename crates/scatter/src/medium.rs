@@ -1,20 +1,25 @@
-//! A homogeneous participating medium: RGB extinction `kt`, RGB `albedo`, a phase function and
-//! the paper's constant ambient term for multiple scattering.
+//! A participating medium: RGB extinction `kt`, RGB `albedo`, a phase function and the paper's
+//! constant ambient term for multiple scattering; homogeneous (the paper's), or an exponential
+//! height fog whose density scales `kt` and σs ([`crate::height`]).
 //!
 //! In the paper's model (Biri, Arquès & Michelin 2006, eq. 1; docs/math.md §2) the radiance
 //! reaching the camera along a view ray is the attenuated surface radiance, plus single
 //! scattering from each light, σs ∫ p e^{−kt(r + x)} I / r² dx with σs = albedo · kt, plus a
 //! constant ambient radiance standing in for multiple scattering. All three coefficients are per RGB channel.
 
+use glam::DVec3;
+
+use crate::height::HeightFog;
 use crate::{Phase, ScatterError};
 
-/// A homogeneous medium, validated when constructed.
+/// A medium, validated when constructed (homogeneous unless [`Medium::with_height_fog`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Medium {
     kt: [f64; 3],
     albedo: [f64; 3],
     phase: Phase,
     ambient: [f64; 3],
+    height: Option<HeightFog>,
 }
 
 fn check(
@@ -66,7 +71,49 @@ impl Medium {
             albedo,
             phase,
             ambient,
+            height: None,
         })
+    }
+
+    /// This medium as an exponential height fog: `kt` and σs become the values at the fog's base
+    /// height, scaled everywhere by its density ρ(X) ([`crate::height`]).
+    pub fn with_height_fog(mut self, fog: HeightFog) -> Medium {
+        self.height = Some(fog);
+        self
+    }
+
+    /// The height-fog profile, or `None` for a homogeneous medium.
+    pub fn height_fog(&self) -> Option<&HeightFog> {
+        self.height.as_ref()
+    }
+
+    /// Whether the medium's density is the same everywhere.
+    pub fn is_homogeneous(&self) -> bool {
+        self.height.is_none()
+    }
+
+    /// ln of the density factor ρ at `p` (0 for a homogeneous medium).
+    #[inline]
+    pub fn log_density(&self, p: DVec3) -> f64 {
+        self.height.map_or(0.0, |h| h.log_density(p))
+    }
+
+    /// The column ∫_0^len ρ(p + s·dir) ds (`len` for a homogeneous medium) of the ray from `p`
+    /// along the unit `dir`; `len` may be +∞.
+    #[inline]
+    pub fn column(&self, p: DVec3, dir: DVec3, len: f64) -> f64 {
+        match &self.height {
+            None => len.max(0.0),
+            Some(h) => h.column(p, dir.y, len),
+        }
+    }
+
+    /// The optical depth per channel of the ray from `p` along the unit `dir` over `len` (may be
+    /// +∞): kt · [`Medium::column`], with 0 for a channel of kt = 0 (not 0 · ∞).
+    #[inline]
+    pub fn optical_depth(&self, p: DVec3, dir: DVec3, len: f64) -> [f64; 3] {
+        let c = self.column(p, dir, len);
+        self.kt.map(|k| if k > 0.0 { k * c } else { 0.0 })
     }
 
     /// Extinction coefficient kt per scene unit, RGB.

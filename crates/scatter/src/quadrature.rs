@@ -221,6 +221,66 @@ pub fn gamma_x_domain(phase: &Phase, kt: f64, d: f64, h: f64, x_a: f64, x_b: f64
     integrate(f, &pts, QUADRATURE_EPSREL).0
 }
 
+/// Γ of a point light at `s` over [x_a, x_b] of the ray `o + x·w` (|w| = 1, camera at x = 0) in
+/// a height fog filling all space (extinction `kt` at its base height), by direct adaptive
+/// quadrature in x of ∫ p(cos α) ρ e^{−τ(O, X) − τ(X, S)} / r² dx with the closed-form columns
+/// of [`crate::HeightFog::column`]: the reference of the height-fog evaluators (no φ-form, no
+/// parts). Breakpoints: the foot of the perpendicular and ±1, 3, 10, 100 h around it, every unit
+/// of ln ρ along the segment (at most 400), and view optical depths 1/2, 2, 8, 32.
+#[allow(clippy::too_many_arguments)]
+pub fn gamma_height_x_domain(
+    phase: &Phase,
+    kt: f64,
+    fog: &crate::HeightFog,
+    o: glam::DVec3,
+    w: glam::DVec3,
+    x_a: f64,
+    x_b: f64,
+    s: glam::DVec3,
+) -> f64 {
+    if !(x_b > x_a) || !x_b.is_finite() {
+        return 0.0;
+    }
+    let v = s - o;
+    let d = v.dot(w);
+    let h = v.cross(w).length().max(crate::H_MIN);
+    let f = |x: f64| {
+        let p = o + x * w;
+        let to_s = s - p;
+        let r = to_s.length();
+        if !(r > 0.0) {
+            return 0.0;
+        }
+        // The light travels along (X − S)/r; the camera looks back along −ω.
+        let cos_alpha = (to_s / r).dot(w);
+        let tau_o = kt * fog.column(o, w.y, x);
+        let tau_s = kt * fog.column(p, to_s.y / r, r);
+        phase.eval(cos_alpha) * (fog.log_density(p) - tau_o - tau_s).exp() / (r * r)
+    };
+    let mut pts = vec![x_a, x_b];
+    for k in [-100.0, -10.0, -3.0, -1.0, 0.0, 1.0, 3.0, 10.0, 100.0] {
+        pts.push(d + k * h);
+    }
+    let k = w.y.abs() / fog.scale();
+    if k > 0.0 {
+        let n = ((k * (x_b - x_a)).ceil() as usize).min(400);
+        let step = (x_b - x_a) / n.max(1) as f64;
+        pts.extend((1..n).map(|i| x_a + i as f64 * step));
+    }
+    if kt > 0.0 {
+        let start = o + x_a * w;
+        for depth in [0.5, 2.0, 8.0, 32.0] {
+            if let Some(s) = fog.distance_to_column(start, w.y, depth / kt) {
+                pts.push(x_a + s);
+            }
+        }
+    }
+    pts.retain(|&p| p >= x_a && p <= x_b);
+    pts.sort_by(f64::total_cmp);
+    pts.dedup();
+    integrate(f, &pts, QUADRATURE_EPSREL).0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

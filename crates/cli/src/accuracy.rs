@@ -16,7 +16,11 @@ use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
-use scatter::accuracy::{GridCase, error_stats, relative_error, visible_grid};
+use scatter::accuracy::{
+    GridCase, HeightCase, error_stats, height_grid, relative_error, visible_grid,
+};
+use scatter::height::{gamma_height, gamma_height_f32, sun_height};
+use scatter::quadrature::{gamma_height_x_domain, sun_height_x_domain};
 use scatter::{Method, Phase, gamma};
 
 /// Arguments of `accuracy`.
@@ -112,6 +116,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(path) = &args.plot {
         plot(path, &grid, &methods, &worst)?;
     }
+    let height = height_rows(args.seed);
+    let height_cases = height.1;
+    rows.extend(height.0);
     if args.json {
         println!(
             "{}",
@@ -129,7 +136,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "{:<16} {:<10} {:>10} {:>10} {:>10} {:>9}",
         "method", "phase", "max", "p99", "median", "ns/eval"
     );
-    for r in &rows {
+    for r in rows.iter().filter(|r| !r.method.starts_with("height")) {
         println!(
             "{:<16} {:<10} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1}",
             r.method, r.phase, r.max, r.p99, r.median, r.ns
@@ -140,6 +147,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
          hg rows compare the reference with itself; for the other phases it falls back to \
          quadrature only where the recurrence's error bound exceeds 1e-9."
     );
+    println!(
+        "\nHeight fog (docs/math.md §12): relative error against adaptive quadrature in x on the \
+         height grid (seed {}, {} cases: grazing to vertical rays, H from 0.1 to 100, optical \
+         depth to the light ≤ 5); the sun's row uses each case's view ray with a sun 20° above \
+         the horizon behind the light ({} cases with optical depth to the sun ≤ 5).",
+        args.seed, height_cases.0, height_cases.1
+    );
+    println!(
+        "{:<16} {:<10} {:>10} {:>10} {:>10} {:>9}",
+        "method", "phase", "max", "p99", "median", "ns/eval"
+    );
+    for r in rows.iter().filter(|r| r.method.starts_with("height")) {
+        println!(
+            "{:<16} {:<10} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1}",
+            r.method, r.phase, r.max, r.p99, r.median, r.ns
+        );
+    }
     println!("\nreference (quadrature) ns/eval:");
     for (p, ns) in reference_ns {
         println!("  {p:<10} {ns:>10.0}");
@@ -155,6 +179,128 @@ pub fn run(args: Args) -> anyhow::Result<()> {
          (docs/math.md §8, §10)."
     );
     Ok(())
+}
+
+/// The sun of a height case: 20° above the horizon, from behind the case's light as seen from
+/// the camera (so the grid holds forward and backward scattering alike).
+fn case_sun(c: &HeightCase) -> glam::DVec3 {
+    let v = c.light() - c.origin();
+    let flat = glam::DVec3::new(v.x, 0.0, v.z).normalize_or(glam::DVec3::X);
+    let e = 20f64.to_radians();
+    (flat * e.cos() + glam::DVec3::Y * e.sin()).normalize()
+}
+
+/// The height-fog rows: `height-gl16` (f64) and `height-gl16-f32` (the GPU's arithmetic) per
+/// phase function of the study set, and `height-sun-gl16`, with the numbers of grid cases (point
+/// light, sun).
+fn height_rows(seed: u64) -> (Vec<Row>, (usize, usize)) {
+    let grid = height_grid(seed);
+    let mut rows = Vec::new();
+    let time = |f: &dyn Fn(&HeightCase) -> f64| {
+        let cases: Vec<&HeightCase> = grid.iter().step_by(16).collect();
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let start = Instant::now();
+            let mut acc = 0.0;
+            for c in &cases {
+                acc += f(black_box(c));
+            }
+            black_box(acc);
+            best = best.min(start.elapsed().as_nanos() as f64 / cases.len() as f64);
+        }
+        best
+    };
+    for phase in Phase::study_set() {
+        let truth: Vec<f64> = grid
+            .par_iter()
+            .map(|c| {
+                gamma_height_x_domain(
+                    &phase,
+                    c.kt,
+                    &c.fog(),
+                    c.origin(),
+                    c.dir(),
+                    0.0,
+                    c.l,
+                    c.light(),
+                )
+            })
+            .collect();
+        let f64_eval = |c: &HeightCase| {
+            gamma_height(
+                &phase,
+                c.kt,
+                &c.fog(),
+                c.origin(),
+                c.dir(),
+                0.0,
+                c.l,
+                c.light(),
+            )
+        };
+        let f32_eval = |c: &HeightCase| {
+            f64::from(gamma_height_f32(
+                &phase,
+                c.kt as f32,
+                0.0,
+                c.scale as f32,
+                c.origin().as_vec3(),
+                c.dir().as_vec3(),
+                0.0,
+                c.l as f32,
+                c.light().as_vec3(),
+            ))
+        };
+        for (name, eval) in [
+            (
+                "height-gl16",
+                &f64_eval as &(dyn Fn(&HeightCase) -> f64 + Sync),
+            ),
+            ("height-gl16-f32", &f32_eval),
+        ] {
+            let mut errs: Vec<f64> = grid
+                .par_iter()
+                .zip(&truth)
+                .map(|(c, &t)| relative_error(eval(c), t))
+                .collect();
+            let s = error_stats(&mut errs);
+            rows.push(Row {
+                method: name,
+                phase: phase.name(),
+                max: s.max,
+                p99: s.p99,
+                median: s.median,
+                ns: time(eval),
+            });
+        }
+    }
+    let sun_eval =
+        |c: &HeightCase| sun_height(c.kt, &c.fog(), c.origin(), c.dir(), 0.0, c.l, case_sun(c));
+    // Visible cases only, as for the point light: optical depth ≤ 5 from the camera to the sun.
+    let sun_visible = |c: &&HeightCase| {
+        let t = case_sun(c);
+        c.kt * c.fog().density(c.origin()) * c.scale / t.y <= 5.0
+    };
+    let sun_cases = grid.iter().filter(sun_visible).count();
+    let mut errs: Vec<f64> = grid
+        .par_iter()
+        .filter(sun_visible)
+        .map(|c| {
+            let truth =
+                sun_height_x_domain(c.kt, &c.fog(), c.origin(), c.dir(), 0.0, c.l, case_sun(c));
+            relative_error(sun_eval(c), truth)
+        })
+        .collect();
+    let s = error_stats(&mut errs);
+    rows.push(Row {
+        method: "height-sun-gl16",
+        phase: "any".to_string(),
+        max: s.max,
+        p99: s.p99,
+        median: s.median,
+        ns: time(&sun_eval),
+    });
+    (rows, (grid.len(), sun_cases))
 }
 
 /// TrueType fonts tried for plot labels, in order.

@@ -60,6 +60,11 @@
 //!   for `gl8`) with the exact optical depth of the light path through every medium at every
 //!   node.
 //!
+//! * a height-fog piece (docs/math.md §12), whatever the other media: the general case's
+//!   Gauss–Legendre with the density ρ at every node, on the parts of
+//!   [`scatter::height::plan`] (16 nodes each; 8 for `gl8`), for every evaluator (the paper
+//!   has no height fog, so `taylor4` takes this path too).
+//!
 //! "Meets" is decided conservatively: a medium's bounding sphere against the triangle swept by
 //! the light paths (S, X(x_a), X(x_b)); polyhedral media always count as met.
 //!
@@ -76,7 +81,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
-use scatter::{ConvexShape, Method, RModel, Segment};
+use scatter::{ConvexShape, Method, RModel};
 
 use crate::flips::{Bins, CameraFlip, ScreenFrame};
 use crate::image::Image;
@@ -501,6 +506,7 @@ fn classify(world: &World, id: MediumId, s: DVec3, xa: DVec3, xb: DVec3) -> Kind
         })
     };
     match id {
+        _ if media.medium(id).is_some_and(|m| !m.is_homogeneous()) => Kind::General,
         MediumId::Global => {
             if touched(None) {
                 Kind::General
@@ -620,15 +626,15 @@ impl PieceCtx<'_> {
     /// Gauss–Legendre in the φ-form over [a, b] (16 nodes; 8 for `gl8` and `gl8-f32`) with the
     /// exact optical depth of the light path through every medium at every node, times the
     /// emission factor of `spot` at every node when given (a soft spot's band), per channel,
-    /// with the view transmittance from the camera; without σs I.
+    /// with the view transmittance from the camera; without σs I. In a height fog, the density
+    /// ρ multiplies every node and [a, b] is first cut into the parts of
+    /// [`scatter::height::plan`] (docs/math.md §12), one rule on each.
     fn gl_phi(&self, a: f64, b: f64, spot: Option<&scene::FrameSpot>) -> [f64; 3] {
         let medium = self
             .world
             .media
             .medium(self.piece.medium)
             .expect("pieces carry a medium");
-        let (kt, phase) = (medium.kt(), medium.phase());
-        let mut out = [0.0; 3];
         let (nodes, weights): (&[f64], &[f64]) =
             if matches!(self.method, Method::Gl8 | Method::Gl8F32) {
                 (
@@ -641,33 +647,62 @@ impl PieceCtx<'_> {
                     &scatter::constants::GL16_WEIGHTS,
                 )
             };
-        let seg = Segment::new(0.0, self.o, self.w, a, b, self.s);
-        if !(seg.delta > 0.0) {
-            return out;
-        }
-        let half = 0.5 * seg.delta;
-        for (&xn, &wt) in nodes.iter().zip(weights) {
-            let phi = seg.phi_b + half * (1.0 + xn);
-            let x = (seg.d + seg.h / phi.tan()).clamp(a, b);
-            let point = self.o + x * self.w;
+        let start = self.o + self.piece.x_a * self.w;
+        let integrand = |x: f64, point: DVec3| -> [f64; 3] {
             let emission = spot.map_or(1.0, |sp| sp.falloff((point - self.s).normalize_or_zero()));
             if !(emission > 0.0) {
-                continue;
+                return [0.0; 3];
             }
-            let (sh, _) = (0.5 * phi).sin_cos();
-            let wgt = sh * sh;
-            let p = phase.eval_w(wgt, 1.0 - wgt);
+            let ln_rho = medium.log_density(point);
             let tau_s = self.world.media.optical_depth(point, self.s);
-            for c in 0..3 {
-                let tau_o = self.tau_front[c] + kt[c] * (x - self.piece.x_a);
-                out[c] += wt * emission * p * (-(tau_s[c] + tau_o)).exp();
+            let tau_in = medium.optical_depth(start, self.w, x - self.piece.x_a);
+            std::array::from_fn(|c| {
+                emission * (ln_rho - (tau_s[c] + self.tau_front[c] + tau_in[c])).exp()
+            })
+        };
+        let phase = medium.phase();
+        match medium.height_fog() {
+            None => scatter::height::gl_phi_parts(
+                nodes,
+                weights,
+                &phase,
+                self.o,
+                self.w,
+                self.s,
+                std::iter::once((a, b)),
+                integrand,
+            ),
+            Some(fog) => {
+                let (kt_min, kt_max) = extinction_range(medium);
+                let v = self.s - self.o;
+                let foot = (v.dot(self.w), v.cross(self.w).length().max(scatter::H_MIN));
+                let parts =
+                    scatter::height::plan(fog, kt_min, kt_max, self.o, self.w, a, b, Some(foot));
+                scatter::height::gl_phi_parts(
+                    nodes,
+                    weights,
+                    &phase,
+                    self.o,
+                    self.w,
+                    self.s,
+                    parts.iter(),
+                    integrand,
+                )
             }
         }
-        for v in &mut out {
-            *v *= half / seg.h;
-        }
-        out
     }
+}
+
+/// The least positive extinction among the channels that scatter, and the largest extinction,
+/// of a medium (the tail cut and the part sizes of [`scatter::height::plan`]); (∞, 0) when no
+/// channel scatters.
+pub(crate) fn extinction_range(medium: &scatter::Medium) -> (f64, f64) {
+    let (kt, sigma_s) = (medium.kt(), medium.sigma_s());
+    let kt_min = (0..3)
+        .filter(|&c| sigma_s[c] > 0.0 && kt[c] > 0.0)
+        .map(|c| kt[c])
+        .fold(f64::INFINITY, f64::min);
+    (kt_min, kt.iter().copied().fold(0.0, f64::max))
 }
 
 /// A bounding sphere of a shape (`None` for a polyhedron, whose extent is not known here).

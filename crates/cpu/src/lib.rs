@@ -16,11 +16,17 @@
 //!   + Σ_pieces  A · T(O, X(x_a)) · (1 − e^{−kt (x_b − x_a)})
 //! ```
 //!
+//! (for homogeneous media; height fog below).
+//!
 //! * **Media** ([`media`]): the view ray is cut into *pieces* [x_a, x_b], each inside one
-//!   homogeneous medium: a point belongs to the first listed bounded medium containing it,
+//!   medium: a point belongs to the first listed bounded medium containing it,
 //!   otherwise to the global medium. Bounded media **replace** the global medium inside them;
 //!   overlapping bounded media are resolved by list order. σs, kt, p and the ambient radiance A
-//!   in the formula are those of the piece's medium.
+//!   in the formula are those of the piece's medium. A medium is homogeneous (the paper's) or
+//!   an exponential height fog (docs/math.md §12), whose kt and σs are scaled at every point
+//!   by the density ρ(X) = e^{−(X_y − h0)/H}: in the formula σs becomes σs ρ(X), and optical
+//!   depths use the fog's closed-form column; the ambient term becomes A T(O, X(x_a))
+//!   (1 − e^{−τ_piece}) with τ_piece the piece's optical depth (the same ∫ σt A T dx).
 //! * **Transmittance** T(A, B) = e^{−τ(A, B)}, with τ the exact optical depth of the segment
 //!   through this piecewise-constant extinction field, per RGB channel — for the view path and
 //!   for the light path alike. (The paper's bounded-medium model, docs/math.md §6, counts only
@@ -59,8 +65,9 @@
 //!   E, W/m²; docs/math.md §11): the lights' term becomes
 //!   σs E ∫_piece p(cos α) V(X) T_sun(X) T(O, X) dx with the constant cos α = t·(−ω), V(X) = 1
 //!   when the ray from X toward −t hits no caster, and T_sun the transmittance of that ray
-//!   through the **bounded** media only: the global medium does not attenuate the sun's own
-//!   path (docs/scene-format.md, "Sunlight in the global medium"). Surfaces receive
+//!   through the **bounded** media only: a homogeneous global medium does not attenuate the
+//!   sun's own path (docs/scene-format.md, "Sunlight in the global medium"), while a global
+//!   height fog does (its column toward the sun is finite, docs/math.md §12). Surfaces receive
 //!   V(P) E T_sun(P), no fall-off. A background ray's in-scattering converges through
 //!   e^{−kt x} alone (σs = 0 where kt = 0); both renderers integrate it to ∞.
 //! * **Pixels**: one primary ray per pixel, through the pixel centre (`scene::Camera::primary_ray`);

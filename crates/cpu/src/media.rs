@@ -8,10 +8,11 @@
 //! bounded media overlap, the earlier one in the list wins. Built-in scenes do not overlap
 //! bounded media; the rule only makes overlapping input well defined.
 //!
-//! The extinction field is then piecewise constant: kt(X) = kt of the medium owning X, and
-//! the optical depth of a segment [A, B] is τ(A, B) = Σ over its medium pieces of kt · length,
-//! per RGB channel, computed exactly from the shapes' ray intervals
-//! ([`scatter::ConvexShape::ray_interval`]).
+//! The extinction field is then kt(X) = kt · ρ(X) of the medium owning X (ρ = 1 for a
+//! homogeneous medium, the density of a height fog otherwise: docs/math.md §12), and the optical
+//! depth of a segment [A, B] is τ(A, B) = Σ over its medium pieces of kt · length (homogeneous)
+//! or kt · column (height fog, closed form), per RGB channel, computed exactly from the shapes'
+//! ray intervals ([`scatter::ConvexShape::ray_interval`]).
 
 use glam::DVec3;
 use scatter::{ConvexShape, Medium};
@@ -36,7 +37,7 @@ pub struct Piece {
     pub medium: MediumId,
 }
 
-/// A bounded medium: a convex shape filled with a homogeneous medium.
+/// A bounded medium: a convex shape filled with a medium (homogeneous or a height fog).
 #[derive(Clone, Debug)]
 pub struct BoundedMedium {
     /// The region, world units.
@@ -179,6 +180,15 @@ impl MediaField {
         }
     }
 
+    /// The optical depth per channel of the piece `p` of the ray `origin + x·dir` (|dir| = 1):
+    /// kt · length for a homogeneous medium, kt · its column for a height fog
+    /// ([`scatter::HeightFog::column`]); 0 for clear space.
+    pub fn piece_depth(&self, origin: DVec3, dir: DVec3, p: &Piece) -> [f64; 3] {
+        self.medium(p.medium).map_or([0.0; 3], |m| {
+            m.optical_depth(origin + p.x_a * dir, dir, p.x_b - p.x_a)
+        })
+    }
+
     /// The optical depth τ per RGB channel of the segment [`a`, `b`] (exact, see the module
     /// documentation).
     pub fn optical_depth(&self, a: DVec3, b: DVec3) -> [f64; 3] {
@@ -190,35 +200,45 @@ impl MediaField {
         let dir = d / len;
         let mut tau = [0.0; 3];
         self.for_each_piece(a, dir, 0.0, len, |p| {
-            let kt = self.medium(p.medium).map_or([0.0; 3], Medium::kt);
+            let t = self.piece_depth(a, dir, &p);
             for c in 0..3 {
-                tau[c] += kt[c] * (p.x_b - p.x_a);
+                tau[c] += t[c];
             }
         });
         tau
     }
 
     /// The optical depth per channel of the path from `x` toward a light at infinity in the
-    /// direction `toward` (unit): the bounded media it crosses, exactly; the global medium
-    /// does not attenuate it (the convention for directional lights, docs/scene-format.md:
-    /// the global medium is a layer much thinner along the sun's path than along the view).
+    /// direction `toward` (unit): the bounded media it crosses, exactly, and the global medium
+    /// only when it is a height fog (its column toward the sun is finite, ρ(X) H / toward_y).
+    /// A homogeneous global medium does not attenuate it (the convention for directional
+    /// lights, docs/scene-format.md: the global medium is a layer much thinner along the sun's
+    /// path than along the view).
     pub fn sun_optical_depth(&self, x: DVec3, toward: DVec3) -> [f64; 3] {
         let mut tau = [0.0; 3];
-        if self.bounded.is_empty() {
+        let global_fog = self.global.as_ref().is_some_and(|g| !g.is_homogeneous());
+        if self.bounded.is_empty() && !global_fog {
             return tau;
         }
         self.for_each_piece(x, toward, 0.0, f64::INFINITY, |p| {
-            if let MediumId::Bounded(i) = p.medium {
-                let kt = self.bounded[i].medium.kt();
-                for c in 0..3 {
-                    // kt = 0 over an unbounded piece adds nothing (not 0 · ∞).
-                    if kt[c] > 0.0 {
-                        tau[c] += kt[c] * (p.x_b - p.x_a);
-                    }
-                }
+            if p.medium == MediumId::Global && !global_fog {
+                return;
+            }
+            // kt = 0 over an unbounded piece adds nothing (Medium::optical_depth: not 0 · ∞).
+            let t = self.piece_depth(x, toward, &p);
+            for c in 0..3 {
+                tau[c] += t[c];
             }
         });
         tau
+    }
+
+    /// Whether a medium of the field is a height fog.
+    pub fn has_height_fog(&self) -> bool {
+        self.global
+            .iter()
+            .chain(self.bounded.iter().map(|b| &b.medium))
+            .any(|m| !m.is_homogeneous())
     }
 
     /// The optical depth of the ray `origin + x·dir` from x = 0 to `x`, per channel.

@@ -33,8 +33,13 @@
 //! pixel.
 //!
 //! **Directional lights** (the sun): the phase angle is constant along a view ray, so x is
-//! sampled by the view transmittance instead (an exponential pdf, see the doc of `sun`), with
-//! the same strata, halves, shadow rays and exact optical depths.
+//! sampled by the view transmittance instead (an exponential pdf in the medium's column, see
+//! the doc of `sun`), with the same strata, halves, shadow rays and exact optical depths.
+//!
+//! **Height fog** (docs/math.md §12): σs carries the density ρ(X), which weighs every
+//! equiangular sample of a point light; the sun's samples follow ρ and the transmittance
+//! together (the column pdf), so ρ cancels there. Optical depths are the fog's closed-form
+//! columns. Nothing of the analytic renderer's parts or quadrature is used.
 //!
 //! Determinism: sample k of pixel (x, y) is drawn from a PCG stream seeded by
 //! (`seed`, pixel index), so an image depends only on the scene, the size, `spp` and `seed`,
@@ -176,7 +181,8 @@ fn pixel(
             let Some(medium) = world.media.medium(piece.medium) else {
                 continue;
             };
-            let (kt, sigma_s, phase) = (medium.kt(), medium.sigma_s(), medium.phase());
+            let (sigma_s, phase) = (medium.sigma_s(), medium.phase());
+            let start = o + piece.x_a * w;
             let theta_a = (piece.x_a - d).atan2(h);
             let theta_b = if piece.x_b.is_infinite() {
                 std::f64::consts::FRAC_PI_2
@@ -209,9 +215,12 @@ fn pixel(
                     let cos_alpha = if r > 0.0 { -(to_x / r).dot(w) } else { 1.0 };
                     let p = phase.eval(cos_alpha);
                     let tau_s = world.media.optical_depth(point, s);
+                    let tau_in = medium.optical_depth(start, w, xs - piece.x_a);
+                    // σs(X) = σs ρ(X): the density weighs the sample (1 for homogeneous media).
+                    let ln_rho = medium.log_density(point);
                     for c in 0..3 {
-                        let tau_o = tau_front[c] + kt[c] * (xs - piece.x_a);
-                        half[c] += emission * p * (-(tau_s[c] + tau_o)).exp();
+                        let tau_o = tau_front[c] + tau_in[c];
+                        half[c] += emission * p * (ln_rho - (tau_s[c] + tau_o)).exp();
                     }
                 }
             }
@@ -231,12 +240,15 @@ fn pixel(
 /// the view ray's media pieces, added to `l` with its variance estimate added to `var`.
 ///
 /// The phase angle is constant along the ray (cos α = −t·ω), so each piece's integral is
-/// σs E p(cos α) ∫ V T_sun T_O dx. x is drawn with the pdf ∝ e^{−k (x − x_a)} truncated to the
-/// piece (k: the least kt of the channels that scatter), by inverting its CDF at stratified
-/// uniforms (`strata` strata, two samples each, the same A/B halves as the point lights);
-/// each sample weighs V T_sun T_O / pdf with an exact shadow ray toward the sun and the exact
-/// optical depth toward it (bounded media only, docs/scene-format.md). An infinite piece (a
-/// ray that hits nothing in the global medium) is sampled over all of [x_a, ∞).
+/// σs E p(cos α) ∫ ρ V T_sun T_O dx (ρ = 1 in a homogeneous medium, a height fog's density
+/// otherwise). x is drawn with the pdf ∝ ρ(x) e^{−k C(x)} truncated to the piece, C(x) the
+/// column from x_a (x − x_a in a homogeneous medium) and k the least kt of the channels that
+/// scatter: the transmittance of that channel times its extinction, by inverting the CDF in
+/// closed form (`scatter::HeightFog::distance_to_column`) at stratified uniforms (`strata`
+/// strata, two samples each, the same A/B halves as the point lights); each sample weighs
+/// V T_sun T_O ρ / pdf with an exact shadow ray toward the sun and the exact optical depth
+/// toward it (bounded media and a global height fog, docs/scene-format.md). An infinite piece
+/// (a ray that hits nothing in the global medium) is sampled over all of [x_a, ∞).
 #[allow(clippy::too_many_arguments)]
 fn sun(
     world: &World,
@@ -265,12 +277,15 @@ fn sun(
         if !(k > 0.0 && k.is_finite()) {
             continue;
         }
+        let start = o + piece.x_a * w;
         let len = piece.x_b - piece.x_a;
-        // 1 − e^{−k len}: the truncated exponential's mass.
-        let mass = if len.is_infinite() {
+        // The piece's column C (its length for a homogeneous medium), and 1 − e^{−k C}: the
+        // truncated exponential's mass in the column variable.
+        let column = medium.column(start, w, len);
+        let mass = if column.is_infinite() {
             1.0
         } else {
-            -(-k * len).exp_m1()
+            -(-k * column).exp_m1()
         };
         if !(mass > 0.0) {
             continue;
@@ -280,8 +295,12 @@ fn sun(
         for stratum in 0..strata {
             for half in est.iter_mut() {
                 let u = (stratum as f64 + rng.random::<f64>()) / strata as f64;
-                // Inverse CDF: s = −ln(1 − u·mass)/k beyond x_a.
-                let s = -(-u * mass).ln_1p() / k;
+                // Inverse CDF in the column: c = −ln(1 − u·mass)/k beyond x_a, at the distance
+                // where the column reaches c (c itself in a homogeneous medium).
+                let c_s = -(-u * mass).ln_1p() / k;
+                let Some(s) = medium.distance_to_column(start, w, c_s) else {
+                    continue;
+                };
                 let xs = (piece.x_a + s).min(piece.x_b);
                 if !xs.is_finite() {
                     continue;
@@ -293,8 +312,9 @@ fn sun(
                 let tau_sun = world.media.sun_optical_depth(point, -t);
                 for c in 0..3 {
                     if sigma_s[c] > 0.0 {
-                        // V T_sun T_O / pdf, without the constant mass / k.
-                        half[c] += (-(tau_front[c] + (kt[c] - k) * s + tau_sun[c])).exp();
+                        // σs ρ V T_sun T_O / pdf with pdf = k ρ e^{−k c_s} / mass: ρ cancels;
+                        // without the constant mass / k.
+                        half[c] += (-(tau_front[c] + (kt[c] - k) * c_s + tau_sun[c])).exp();
                     }
                 }
             }

@@ -11,8 +11,8 @@
 //!   L = σs · p(cos α) · E · ∫_a^b e^{−τ_f − kt (x − x_a)} · e^{−τ_sun(X(x))} dx,
 //!
 //! where τ_sun(X) is the optical depth of the path from X toward the sun. By the convention of
-//! docs/scene-format.md, the global medium does not attenuate that path and bounded media do,
-//! exactly along their in-medium length.
+//! docs/scene-format.md, a homogeneous global medium does not attenuate that path; bounded
+//! media and a global height fog do, exactly.
 //! * **No bounded medium on the sun's paths** (the usual case: one global fog): τ_sun = 0 and
 //!   the integral is the closed form e^{−τ_f − kt (a − x_a)} (1 − e^{−kt (b − a)}) / kt, also for
 //!   b = ∞ (a ray that hits nothing). Whether a bounded medium can lie on the paths is decided
@@ -25,6 +25,14 @@
 //!   [`crate::media::MediaField::sun_optical_depth`] at every node. A piece longer than 50
 //!   optical depths of its slowest decaying channel (an infinite one included) is cut there
 //!   first: its tail weighs below e^{−50}.
+//! * **Height fog** (docs/math.md §12): in a height-fog piece σs and kt carry the density
+//!   ρ(X), so the integrand is ρ e^{−τ_f − τ(X(x_a), X) − τ_sun}, with the fog's closed-form
+//!   column in τ, and a global height fog attenuates every sun path (its column toward the sun
+//!   is finite). Where the global fog is the only medium on the sun's paths, the integral has
+//!   the closed form of [`scatter::height::sun_height_closed`] (d(τ + τ_sun)/dx is a constant
+//!   times ρ); otherwise the adaptive rule, on the parts of
+//!   [`scatter::height::plan`] (the tail and density cuts, and parts over which ln ρ and τ
+//!   change by at most 4), each refined as above.
 
 use glam::DVec3;
 
@@ -59,6 +67,12 @@ pub(crate) fn add_inscattering(
         (w - t).length_squared() * 0.25,
         (w + t).length_squared() * 0.25,
     );
+    // A global height fog attenuates every sun path (docs/math.md §12).
+    let global_fog = world
+        .media
+        .global
+        .as_ref()
+        .is_some_and(|g| !g.is_homogeneous());
     for (piece, tau_front) in pieces {
         let Some(medium) = world.media.medium(piece.medium) else {
             continue;
@@ -79,7 +93,9 @@ pub(crate) fn add_inscattering(
                 sun_paths_meet_bounded(world, xa, xb, b.is_infinite().then_some(w), -t)
             };
             let g = if touched {
-                adaptive(world, o, w, -t, piece, tau_front, kt, a, b)
+                adaptive(world, o, w, -t, piece, tau_front, medium, a, b)
+            } else if global_fog {
+                fog_closed_form(world, o, w, -t, piece, tau_front, medium, a, b)
             } else {
                 closed_form(piece, tau_front, kt, a, b)
             };
@@ -111,7 +127,34 @@ fn closed_form(piece: &Piece, tau_front: &[f64; 3], kt: [f64; 3], a: f64, b: f64
     })
 }
 
-/// The integral with the exact τ_sun at every node (module doc).
+/// The closed form of a global height fog with nothing else on the sun's paths
+/// ([`scatter::height::sun_height_closed`], docs/math.md §12), per channel.
+#[allow(clippy::too_many_arguments)]
+fn fog_closed_form(
+    world: &World,
+    o: DVec3,
+    w: DVec3,
+    toward: DVec3,
+    piece: &Piece,
+    tau_front: &[f64; 3],
+    medium: &scatter::Medium,
+    a: f64,
+    b: f64,
+) -> [f64; 3] {
+    let start = o + piece.x_a * w;
+    let xa = o + a * w;
+    let tau_in = medium.optical_depth(start, w, a - piece.x_a);
+    let tau_sun = world.media.sun_optical_depth(xa, toward);
+    let column = medium.column(xa, w, b - a);
+    let kt = medium.kt();
+    std::array::from_fn(|c| {
+        let t_a = (-(tau_front[c] + tau_in[c] + tau_sun[c])).exp();
+        scatter::height::sun_height_closed(kt[c], t_a, column, w.y, toward.y)
+    })
+}
+
+/// The integral with the exact τ_sun at every node, and the density ρ at every node in a
+/// height fog (module doc).
 #[allow(clippy::too_many_arguments)]
 fn adaptive(
     world: &World,
@@ -120,28 +163,44 @@ fn adaptive(
     toward: DVec3,
     piece: &Piece,
     tau_front: &[f64; 3],
-    kt: [f64; 3],
+    medium: &scatter::Medium,
     a: f64,
     b: f64,
 ) -> [f64; 3] {
     // Beyond 50 optical depths of the slowest decaying channel (the least positive kt) the
     // tail weighs below e^{−50}: cut there, finite or infinite piece alike. A channel with
     // kt = 0 has σs = 0 and is not needed.
-    let kmin = kt
-        .iter()
-        .copied()
-        .filter(|&k| k > 0.0)
-        .fold(f64::INFINITY, f64::min);
+    let (kmin, kmax) = crate::analytic::extinction_range(medium);
     if !kmin.is_finite() {
         return [0.0; 3];
     }
-    let b = b.min(a + TAIL_DEPTHS / kmin);
+    let start = o + piece.x_a * w;
     let f = |x: f64| -> [f64; 3] {
-        let tau_sun = world.media.sun_optical_depth(o + x * w, toward);
-        std::array::from_fn(|c| (-(tau_front[c] + kt[c] * (x - piece.x_a) + tau_sun[c])).exp())
+        let point = o + x * w;
+        let tau_sun = world.media.sun_optical_depth(point, toward);
+        let tau_in = medium.optical_depth(start, w, x - piece.x_a);
+        let ln_rho = medium.log_density(point);
+        std::array::from_fn(|c| (ln_rho - (tau_front[c] + tau_in[c] + tau_sun[c])).exp())
     };
-    let whole = gl16(&f, a, b);
-    refine(&f, a, b, whole, MAX_LEVELS)
+    let integrate = |a: f64, b: f64| {
+        let whole = gl16(&f, a, b);
+        refine(&f, a, b, whole, MAX_LEVELS)
+    };
+    match medium.height_fog() {
+        None => integrate(a, b.min(a + TAIL_DEPTHS / kmin)),
+        // The same cut in the fog's column, the density window, and parts over which ln ρ and
+        // τ change by at most 4 (docs/math.md §12), each refined as above.
+        Some(fog) => {
+            let mut out = [0.0; 3];
+            for (pa, pb) in scatter::height::plan(fog, kmin, kmax, o, w, a, b, None).iter() {
+                let v = integrate(pa, pb);
+                for c in 0..3 {
+                    out[c] += v[c];
+                }
+            }
+            out
+        }
+    }
 }
 
 fn refine(f: &impl Fn(f64) -> [f64; 3], a: f64, b: f64, whole: [f64; 3], levels: u32) -> [f64; 3] {

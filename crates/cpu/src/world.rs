@@ -301,8 +301,8 @@ impl World {
         let v = -dir;
         for (i, light) in self.lights.iter().enumerate() {
             if let geometry::LightSource::Directional(t) = light.source {
-                // E · f(n, −t, v) · T_sun(P): no falloff; only bounded media attenuate the
-                // sun's path (docs/scene-format.md, directional lights).
+                // E · f(n, −t, v) · T_sun(P): no falloff; bounded media and a global height
+                // fog attenuate the sun's path (MediaField::sun_optical_depth).
                 let f = hit.material.reflect(hit.normal, -t, v);
                 if f == DVec3::ZERO || self.surface_occluded(i, hit) {
                     continue;
@@ -343,31 +343,36 @@ impl World {
         // Gaps between pieces are clear space (no global medium): τ does not change there.
         self.media.for_each_piece(origin, dir, 0.0, x_end, |p| {
             out.push((p, tau));
-            let kt = self.media.medium(p.medium).map_or([0.0; 3], |m| m.kt());
+            let t = self.media.piece_depth(origin, dir, &p);
             for c in 0..3 {
-                tau[c] += kt[c] * (p.x_b - p.x_a);
+                tau[c] += t[c];
             }
         });
         out
     }
 
-    /// The ambient fog term Σ_pieces A · T(O, x_a) · (1 − e^{−kt (x_b − x_a)}) of a view ray.
-    pub fn ambient_fog(&self, pieces: &[(Piece, [f64; 3])]) -> [f64; 3] {
+    /// The ambient fog term Σ_pieces A · T(O, x_a) · (1 − e^{−τ_piece}) of a view ray, τ_piece
+    /// the piece's optical depth (the ambient radiance scattered in where light is extinguished:
+    /// ∫ σt A T dx over the piece, for any density).
+    pub fn ambient_fog(&self, origin: DVec3, dir: DVec3, pieces: &[(Piece, [f64; 3])]) -> [f64; 3] {
         let mut out = [0.0; 3];
         for (p, tau) in pieces {
             let Some(m) = self.media.medium(p.medium) else {
                 continue;
             };
-            let (a, kt) = (m.ambient(), m.kt());
+            let a = m.ambient();
+            if a == [0.0; 3] {
+                continue;
+            }
+            let depth = self.media.piece_depth(origin, dir, p);
             for c in 0..3 {
                 if a[c] == 0.0 {
                     continue;
                 }
-                let len = p.x_b - p.x_a;
-                let absorbed = if len.is_infinite() {
-                    if kt[c] > 0.0 { 1.0 } else { 0.0 }
+                let absorbed = if depth[c].is_infinite() {
+                    1.0
                 } else {
-                    -(-kt[c] * len).exp_m1()
+                    -(-depth[c]).exp_m1()
                 };
                 out[c] += a[c] * (-tau[c]).exp() * absorbed;
             }
@@ -376,14 +381,18 @@ impl World {
     }
 
     /// Optical depth from the camera to the end of the last piece (the surface's
-    /// transmittance exponent), per channel.
-    pub fn view_depth(pieces: &[(Piece, [f64; 3])], media: &MediaField) -> [f64; 3] {
+    /// transmittance exponent), per channel, for the view ray `origin + x·dir`.
+    pub fn view_depth(
+        origin: DVec3,
+        dir: DVec3,
+        pieces: &[(Piece, [f64; 3])],
+        media: &MediaField,
+    ) -> [f64; 3] {
         match pieces.last() {
             None => [0.0; 3],
             Some((p, tau)) => {
-                let kt = media.medium(p.medium).map_or([0.0; 3], |m| m.kt());
-                let len = p.x_b - p.x_a;
-                std::array::from_fn(|c| tau[c] + kt[c] * len)
+                let t = media.piece_depth(origin, dir, p);
+                std::array::from_fn(|c| tau[c] + t[c])
             }
         }
     }
@@ -400,10 +409,10 @@ impl World {
         let hit = self.closest_hit(origin, dir);
         let x_end = hit.map_or(f64::INFINITY, |h| h.t);
         let pieces = self.view_pieces(origin, dir, x_end);
-        let mut base = self.ambient_fog(&pieces);
+        let mut base = self.ambient_fog(origin, dir, &pieces);
         if let Some(hit) = &hit {
             let surf = self.surface_radiance(hit, dir);
-            let tau = World::view_depth(&pieces, &self.media);
+            let tau = World::view_depth(origin, dir, &pieces, &self.media);
             for c in 0..3 {
                 base[c] += surf[c] * (-tau[c]).exp();
             }

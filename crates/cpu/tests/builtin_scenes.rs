@@ -70,3 +70,7 @@ fn bunny_fog() {
 fn window_sun() {
     check("window-sun");
 }
+#[test]
+fn valley_fog() {
+    check("valley-fog");
+}

@@ -24,7 +24,9 @@
 //!
 //! Each part is then integrated by Gauss–Legendre, in the φ-form for a point light
 //! ([`gl_phi_parts`]; docs/math.md §7a: dx/r² = dφ/h removes the 1/r² peak), and in x for the
-//! sun, whose phase angle is constant along the ray. On such a part, ln ρ and τ change by at most
+//! sun, whose phase angle is constant along the ray ([`sun_height`]; in a fog filling all space
+//! with nothing else on the sun's paths the sun's integral even has a closed form,
+//! [`sun_height_closed`]). On such a part, ln ρ and τ change by at most
 //! 4 and the 16-node rule's error is far below the f32 rounding of the GPU (docs/math.md §12).
 //! The cost is countable: 16 nodes per part, at most [`MAX_PARTS`] parts, and a typical ray
 //! through a fog of scale height H ≳ its length has one part.
@@ -400,6 +402,29 @@ pub fn sun_height(
         out += sum * half;
     }
     out
+}
+
+/// The sun's in-scattering integral in closed form over a stretch [a, b] of a view ray inside a
+/// height fog that fills all space, when nothing else lies on the sun's paths:
+/// ∫_a^b ρ e^{−τ(O, X) − τ_sun(X)} dx with τ_sun(X) = kt ρ(X) H / t_up. Along the ray,
+/// d(τ + τ_sun)/dx = kt ρ (1 − ω_y / t_up), a constant times ρ, so with c = kt (1 − ω_y/t_up),
+/// ΔE = c · C(a, b) and T(a) = e^{−τ(O, X(a)) − τ_sun(X(a))}:
+///
+///   ∫ = T(a) · C(a, b) · (1 − e^{−ΔE}) / ΔE,
+///
+/// which is T(a)/c for an infinite column (c > 0 there: a level or descending ray). `t_a` is
+/// T(a), `column` C(a, b) (may be ∞), `dir_y` = ω_y and `t_up` the sun direction's y (> 0).
+pub fn sun_height_closed(kt: f64, t_a: f64, column: f64, dir_y: f64, t_up: f64) -> f64 {
+    if !(t_a > 0.0) || !(column > 0.0) || !(t_up > 0.0) {
+        return 0.0;
+    }
+    let c = kt * (1.0 - dir_y / t_up);
+    if column.is_infinite() {
+        return if c > 0.0 { t_a / c } else { 0.0 };
+    }
+    let de = c * column;
+    let factor = if de == 0.0 { 1.0 } else { -(-de).exp_m1() / de };
+    t_a * column * factor
 }
 
 /// [`gamma_height`] in single precision, node for node as the WGSL evaluator

@@ -108,6 +108,16 @@ impl Medium {
         }
     }
 
+    /// The distance along the ray from `p` (unit `dir`) at which [`Medium::column`] reaches
+    /// `c` ≥ 0 (`c` itself for a homogeneous medium), or `None` if it never does.
+    #[inline]
+    pub fn distance_to_column(&self, p: DVec3, dir: DVec3, c: f64) -> Option<f64> {
+        match &self.height {
+            None => Some(c.max(0.0)),
+            Some(h) => h.distance_to_column(p, dir.y, c),
+        }
+    }
+
     /// The optical depth per channel of the ray from `p` along the unit `dir` over `len` (may be
     /// +∞): kt · [`Medium::column`], with 0 for a channel of kt = 0 (not 0 · ∞).
     #[inline]

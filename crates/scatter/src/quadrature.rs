@@ -281,6 +281,51 @@ pub fn gamma_height_x_domain(
     integrate(f, &pts, QUADRATURE_EPSREL).0
 }
 
+/// The sun's in-scattering integral over [x_a, x_b] of the ray `o + x·w` (camera at x = 0) in a
+/// height fog filling all space, for sunlight from the unit direction `toward`: ∫ ρ e^{−τ(O, X)
+/// − τ_sun(X)} dx with τ_sun = kt ρ H / toward_y, by adaptive quadrature in x with breakpoints at
+/// every unit of ln ρ (at most 400) and at view optical depths ½, 2, 8, 32: the reference of
+/// [`crate::height::sun_height`].
+#[allow(clippy::too_many_arguments)]
+pub fn sun_height_x_domain(
+    kt: f64,
+    fog: &crate::HeightFog,
+    o: glam::DVec3,
+    w: glam::DVec3,
+    x_a: f64,
+    x_b: f64,
+    toward: glam::DVec3,
+) -> f64 {
+    if !(x_b > x_a) || !x_b.is_finite() || !(toward.y > 0.0) {
+        return 0.0;
+    }
+    let f = |x: f64| {
+        let p = o + x * w;
+        let ln_rho = fog.log_density(p);
+        let tau_sun = kt * ln_rho.exp() * fog.scale() / toward.y;
+        (ln_rho - kt * fog.column(o, w.y, x) - tau_sun).exp()
+    };
+    let mut pts = vec![x_a, x_b];
+    let k = w.y.abs() / fog.scale();
+    if k > 0.0 {
+        let n = ((k * (x_b - x_a)).ceil() as usize).min(400);
+        let step = (x_b - x_a) / n.max(1) as f64;
+        pts.extend((1..n).map(|i| x_a + i as f64 * step));
+    }
+    if kt > 0.0 {
+        let start = o + x_a * w;
+        for depth in [0.5, 2.0, 8.0, 32.0] {
+            if let Some(s) = fog.distance_to_column(start, w.y, depth / kt) {
+                pts.push(x_a + s);
+            }
+        }
+    }
+    pts.retain(|&p| p >= x_a && p <= x_b);
+    pts.sort_by(f64::total_cmp);
+    pts.dedup();
+    integrate(f, &pts, QUADRATURE_EPSREL).0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -47,3 +47,34 @@ fn height_fog_gl16_meets_its_bound_on_the_grid() {
     assert!(s32.max < 3e-3, "{s32:?}");
     assert!(s64.count > 10_000);
 }
+
+#[test]
+fn the_suns_closed_form_matches_gauss_legendre_and_quadrature() {
+    use scatter::height::{sun_height, sun_height_closed};
+    use scatter::quadrature::sun_height_x_domain;
+    // Grazing, steep, up and down rays; suns low and high; H from 0.1 to 100.
+    let mut checked = 0;
+    for c in height_grid(5).iter().step_by(41) {
+        for elevation in [5f64, 30.0, 80.0] {
+            let e = elevation.to_radians();
+            let t = glam::DVec3::new(e.cos() * 0.6, e.sin(), e.cos() * 0.8);
+            let (fog, o, w) = (c.fog(), c.origin(), c.dir());
+            if c.kt * fog.density(o) * c.scale / t.y > 5.0 {
+                continue; // the sun is not visible from the camera (as in `accuracy`)
+            }
+            let t_a = (-c.kt * fog.density(o) * c.scale / t.y).exp();
+            let closed = sun_height_closed(c.kt, t_a, fog.column(o, w.y, c.l), w.y, t.y);
+            let gl = sun_height(c.kt, &fog, o, w, 0.0, c.l, t);
+            let quad = sun_height_x_domain(c.kt, &fog, o, w, 0.0, c.l, t);
+            // The closed form is exact up to rounding of a few exp and one expm1; the
+            // quadrature is asked for 1e-12: 1e-9 leaves room for both on exponents up to 50.
+            assert!(
+                relative_error(closed, quad) < 1e-9,
+                "{c:?} {t}: {closed} vs {quad}"
+            );
+            assert!(relative_error(gl, quad) < 1e-9, "{c:?} {t}: {gl} vs {quad}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+}

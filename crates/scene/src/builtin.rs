@@ -2,8 +2,8 @@
 //!
 //! The scene files are the TOML files of the repository's `scenes/` folder, embedded with
 //! `include_str!`, and so are the mesh files they name (the bunny from `assets/`, the convex
-//! prism from `scenes/meshes/`): a built-in scene loads the same from any working directory, and
-//! loading `scenes/NAME.toml` from disk gives the same scene.
+//! prism and the valley's terrain from `scenes/meshes/`): a built-in scene loads the same from
+//! any working directory, and loading `scenes/NAME.toml` from disk gives the same scene.
 //!
 //! | name | paper | what it shows | triangles (paper's Table 2) |
 //! |---|---|---|---|
@@ -15,6 +15,7 @@
 //! | `complex` | Fig. 1 | the bunny and procedural geometry, a moving light | 109 670 (107 514) |
 //! | `bunny-fog` | – | the bunny in fog under a spot light | 3 686 |
 //! | `window-sun` | – | a low sun through a window with mullions into a dusty room | 300 |
+//! | `valley-fog` | – | height fog in a valley, trees, a low sun and a lantern | 3 828 |
 //!
 //! Every scene is 800 × 600 (the paper's size), has a floor to receive shadows and a medium
 //! whose optical depth across the scene is 0.5–1 so that the shafts show.
@@ -49,6 +50,10 @@ const SCENES: &[(&str, &str)] = &[
         "window-sun",
         include_str!("../../../scenes/window-sun.toml"),
     ),
+    (
+        "valley-fog",
+        include_str!("../../../scenes/valley-fog.toml"),
+    ),
 ];
 
 /// The mesh files the built-in scenes name, as written in them (relative to `scenes/`).
@@ -61,9 +66,13 @@ const FILES: &[(&str, &[u8])] = &[
         "meshes/hex-prism.obj",
         include_bytes!("../../../scenes/meshes/hex-prism.obj"),
     ),
+    (
+        "meshes/valley-fog-terrain.obj",
+        include_bytes!("../../../scenes/meshes/valley-fog-terrain.obj"),
+    ),
 ];
 
-const NAMES: [&str; 8] = [
+const NAMES: [&str; 9] = [
     "sphere-spot",
     "stacked-planes",
     "two-pens",
@@ -72,6 +81,7 @@ const NAMES: [&str; 8] = [
     "complex",
     "bunny-fog",
     "window-sun",
+    "valley-fog",
 ];
 
 /// The names of the built-in scenes, in the order of the table above.

@@ -138,6 +138,20 @@ pub(crate) struct MediumFile {
     pub phase: Option<PhaseName>,
     pub g: Option<f64>,
     pub ambient: Option<V3>,
+    pub height_fog: Option<HeightFogFile>,
+}
+
+/// `height_fog = { base = h0, scale = H }`: the medium as an exponential height fog. Both keys
+/// are required; they are options here so that the loader reports a missing one at its own key
+/// path (`medium.height_fog.scale`).
+#[derive(Debug, Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table { base = height, scale = scale height } (metres)"
+)]
+pub(crate) struct HeightFogFile {
+    pub base: Option<f64>,
+    pub scale: Option<f64>,
 }
 
 /// A bounded convex medium.
@@ -150,6 +164,7 @@ pub(crate) struct BoundedMediumFile {
     pub phase: Option<PhaseName>,
     pub g: Option<f64>,
     pub ambient: Option<V3>,
+    pub height_fog: Option<HeightFogFile>,
     #[serde(rename = "box")]
     pub box_: Option<BoxMediumFile>,
     pub sphere: Option<SphereMediumFile>,

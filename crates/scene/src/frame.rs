@@ -9,7 +9,8 @@
 //! caster of a light that moved (docs/architecture.md §5). Frames are stateless values, so each
 //! object, light and medium carries a `version`: a 64-bit FNV-1a hash of the bit patterns of
 //! its placement (the world transform; the light position, spot axis and a directional
-//! light's direction; the shape). Equal
+//! light's direction; a medium's shape and, for a height fog, its base and scale height, which
+//! place its density; [`Frame::medium_version`] for the global medium). Equal
 //! versions mean bit-identical placement; compare a frame's versions with those cached from an
 //! earlier frame ([`FrameObject::moved_since`]). Static things have the same version at every t.
 //!
@@ -60,9 +61,10 @@ pub struct FrameMedium {
     pub name: String,
     /// Its region, world space.
     pub shape: ConvexShape,
-    /// kt, albedo, phase, ambient.
+    /// kt, albedo, phase, ambient, height fog.
     pub medium: Medium,
-    /// Hash of the shape's placement (see the module doc).
+    /// Hash of the shape's placement and of the height fog's base and scale height, if any
+    /// (see the module doc).
     pub version: u64,
 }
 
@@ -323,6 +325,15 @@ impl Frame {
         out
     }
 
+    /// Hash of the global medium's placement, like [`FrameMedium::version`]: of its height
+    /// fog's base and scale height (the same value for every homogeneous global medium, which
+    /// fills all space alike); `None` without a global medium.
+    pub fn medium_version(&self) -> Option<u64> {
+        self.medium
+            .as_ref()
+            .map(|m| medium_hash(Fnv::new().finish(), m))
+    }
+
     /// Number of triangles drawn (visible objects).
     pub fn triangle_count(&self) -> usize {
         self.objects
@@ -352,7 +363,7 @@ impl Scene {
                 FrameMedium {
                     index,
                     name: m.name.clone(),
-                    version: shape_hash(&shape),
+                    version: medium_hash(shape_hash(&shape), &m.medium),
                     shape,
                     medium: m.medium.clone(),
                 }
@@ -551,6 +562,20 @@ fn shape_hash(shape: &ConvexShape) -> u64 {
             }
         }
     }
+    h.finish()
+}
+
+/// Continues the hash `h` of a medium's shape with its height fog's base and scale height; a
+/// homogeneous medium's hash is the shape's. The leading infinity (no shape value is one) keeps
+/// the fog's numbers from reading as more of the shape.
+fn medium_hash(h: u64, medium: &Medium) -> u64 {
+    let Some(fog) = medium.height_fog() else {
+        return h;
+    };
+    let mut h = Fnv(h);
+    h.f64(f64::INFINITY);
+    h.f64(fog.base());
+    h.f64(fog.scale());
     h.finish()
 }
 

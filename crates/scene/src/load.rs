@@ -7,9 +7,10 @@
 //! 2. **Shape**: the document is deserialized into the serde types of [`crate::file`], which
 //!    deny unknown keys; unknown keys, wrong types and missing required keys point at the
 //!    offending key or value, and the error names its key path.
-//! 3. **Meaning**: every number is checked (finite; kt ≥ 0; albedo in [0, 1]; |g| < 1;
-//!    intensity and irradiance ≥ 0; vectors that must be directions non-zero, a directional
-//!    light's at least `MIN_LENGTH` long; angles, sizes and counts in range), keys that a kind
+//! 3. **Meaning**: every number is checked (finite; kt ≥ 0; albedo in [0, 1]; |g| < 1; a
+//!    height fog's `base` and `scale` both given, the scale height > 0; intensity and
+//!    irradiance ≥ 0; vectors that must be directions non-zero, a directional light's at
+//!    least `MIN_LENGTH` long; angles, sizes and counts in range), keys that a kind
 //!    of light does not use are refused (a directional light's `position`, `intensity` and
 //!    cone keys; a point light's `direction`; `irradiance` on a point or spot light), mesh files
 //!    are resolved relative to the scene file's directory and loaded. The error points at the
@@ -22,7 +23,7 @@ use std::sync::Arc;
 
 use geometry::{MAX_COORDINATE, MIN_LENGTH, Mesh};
 use glam::{DVec3, Vec3};
-use scatter::{ConvexShape, Medium, Phase, ScatterError};
+use scatter::{ConvexShape, HeightFog, Medium, Phase, ScatterError};
 use serde::Deserialize;
 
 use crate::animation::{Key, Lerp, Track, TrackError};
@@ -260,7 +261,9 @@ impl Cx<'_, '_> {
         let medium = match file.medium {
             None => None,
             Some(m) => {
-                Some(self.medium(&root.key("medium"), m.kt, m.albedo, m.phase, m.g, m.ambient)?)
+                let f = root.key("medium");
+                let medium = self.medium(&f, m.kt, m.albedo, m.phase, m.g, m.ambient)?;
+                Some(self.height_fog(&f, m.height_fog, medium)?)
             }
         };
         let mut media = Vec::with_capacity(file.media.len());
@@ -464,8 +467,57 @@ impl Cx<'_, '_> {
         )
     }
 
+    /// `medium` as an exponential height fog when the medium at `f` has `height_fog`: both keys
+    /// required, `base` a finite height within the scene-scale range (a world height: a bounded
+    /// medium's placement moves its region, not its fog), `scale` a length (> 0).
+    fn height_fog(&self, f: &FieldPath, fog: Option<HeightFogFile>, medium: Medium) -> R<Medium> {
+        let Some(fog) = fog else {
+            return Ok(medium);
+        };
+        let hf = f.key("height_fog");
+        let (bp, sp) = (hf.key("base"), hf.key("scale"));
+        let Some(base) = fog.base else {
+            return self.err(
+                &bp,
+                "missing field `base`: a height fog needs its base height (m, world +y), where the extinction is kt",
+            );
+        };
+        let Some(scale) = fog.scale else {
+            return self.err(
+                &sp,
+                "missing field `scale`: a height fog needs its scale height H (m, > 0), over which the density falls by a factor e",
+            );
+        };
+        let base = self.finite(&bp, base)?;
+        if base.abs() > MAX_COORDINATE {
+            return self.err(
+                &bp,
+                format!(
+                    "{base:e} lies outside the scene-scale range: coordinates must be within ±{MAX_COORDINATE:e} scene units (f32 positions; see docs/scene-format.md, \"Ranges and budgets\")"
+                ),
+            );
+        }
+        let scale = self.finite(&sp, scale)?;
+        if scale <= 0.0 {
+            return self.err(&sp, format!("the scale height must be > 0 (got {scale})"));
+        }
+        let scale = self.length(&sp, scale)?;
+        let fog = HeightFog::new(base, scale).or_else(|e| {
+            let key = match &e {
+                ScatterError::InvalidValue {
+                    field: "base height",
+                    ..
+                } => &bp,
+                _ => &sp,
+            };
+            self.err(key, e.to_string())
+        })?;
+        Ok(medium.with_height_fog(fog))
+    }
+
     fn bounded_medium(&self, f: &FieldPath, i: usize, m: BoundedMediumFile) -> R<BoundedMedium> {
         let medium = self.medium(f, m.kt, m.albedo, m.phase, m.g, m.ambient)?;
+        let medium = self.height_fog(f, m.height_fog, medium)?;
         let given: Vec<&str> = [
             m.box_.as_ref().map(|_| "box"),
             m.sphere.as_ref().map(|_| "sphere"),

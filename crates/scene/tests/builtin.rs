@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use glam::DVec3;
 use scene::{Scene, builtin};
 
 /// (name, expected triangles, tolerance as a fraction). The four scenes of the paper's Table 2
@@ -18,6 +19,7 @@ const EXPECTED: &[(&str, usize, f64)] = &[
     ("complex", 107_514, 0.10),
     ("bunny-fog", 3_686, 0.0),
     ("window-sun", 300, 0.0),
+    ("valley-fog", 3_828, 0.0),
 ];
 
 fn scenes_dir() -> PathBuf {
@@ -105,15 +107,29 @@ fn shafts_can_be_seen() {
         // Scene size: the extent of the geometry near the light and camera, not the floor's
         // full width; the floors are made large to catch long shadows.
         let f = s.frame(0.0);
-        let light = f.lights[0].position;
         let cam = f.camera.position();
+        // The first light with a position (a directional light has none), else the camera's
+        // look-at point.
+        let light = f
+            .lights
+            .iter()
+            .find(|l| !l.is_directional())
+            .map_or(f.camera.look_at(), |l| l.position);
         let size = (light - cam).length().max((hi.y - lo.y).abs());
         // Optical depth across the scene: 0.1–1.5 (the 0.1–1 for kt·size, with a
         // margin for the scene-size estimate above). For bounded media, the size is the longest
         // chord the camera sees through the medium (rays on a 40 × 30 grid).
         let max_kt = |k: [f64; 3]| k.into_iter().fold(0.0, f64::max);
         if let Some(m) = &f.medium {
-            let tau = max_kt(m.kt()) * size;
+            // A height fog's kt is its value at the base height: there, the optical depth
+            // along the camera's central ray over the scene size.
+            let tau = match m.height_fog() {
+                None => max_kt(m.kt()) * size,
+                Some(_) => {
+                    let view = (f.camera.look_at() - cam).normalize();
+                    max_kt(m.kt()) * m.column(cam, view, size)
+                }
+            };
             assert!(
                 (0.1..=1.5).contains(&tau),
                 "{name}: optical depth {tau:.2} (size {size:.1})"
@@ -147,7 +163,7 @@ fn shafts_can_be_seen() {
         // Every light is above the floor and in front of the camera, and near or inside the
         // view: its projection lies within one image size of the frame (a light just outside
         // the frame still shows its shafts).
-        for l in &f.lights {
+        for l in f.lights.iter().filter(|l| !l.is_directional()) {
             assert!(l.position.y > lo.y, "{name}: light below the floor");
             let (px, _) = f
                 .camera
@@ -229,4 +245,33 @@ fn sphere_spot_light_is_on_the_sphere_axis() {
     assert!(pole_axis.cross(to_light).length() < 1e-12);
     let spot = f.lights[0].spot.as_ref().unwrap();
     assert_eq!(spot.caster.triangles.len(), 32);
+}
+
+#[test]
+fn valley_fog_is_a_height_fog_over_a_closed_terrain_under_a_sun_and_a_lantern() {
+    let s = builtin::load("valley-fog").unwrap();
+    let f = s.frame(0.0);
+    let m = f.medium.as_ref().expect("a global medium");
+    let fog = m.height_fog().expect("a height fog");
+    assert_eq!((fog.base(), fog.scale()), (0.0, 0.6));
+    // A low sun and one point light (the lantern), warm: more red than blue.
+    let sun = f.lights.iter().find(|l| l.is_directional()).expect("a sun");
+    let elevation = (-sun.directional.unwrap().y).asin().to_degrees();
+    assert!((5.0..=30.0).contains(&elevation), "sun {elevation:.1}° up");
+    let lanterns: Vec<_> = f.lights.iter().filter(|l| !l.is_directional()).collect();
+    assert_eq!(lanterns.len(), 1);
+    assert!(lanterns[0].intensity.x > 2.0 * lanterns[0].intensity.z);
+    // The terrain is a closed caster, and the camera is above all of it.
+    let terrain = f.objects.iter().find(|o| o.name == "terrain").unwrap();
+    assert!(terrain.casts_shadow);
+    let mesh = terrain.mesh.weld_exact();
+    let topology = geometry::Topology::new(&mesh).unwrap();
+    topology.validate(&mesh, true).unwrap();
+    assert!(topology.is_closed());
+    let top = terrain.mesh.bounds().max.y as f64;
+    assert!(f.camera.position().y > top + 0.5);
+    // The fog lies in the low ground: dense at the valley floor, under a tenth of that on the
+    // hilltops; the lantern is in it.
+    assert!(fog.density(DVec3::new(0.0, top, 0.0)) < 0.1);
+    assert!(fog.density(lanterns[0].position) > 0.1);
 }

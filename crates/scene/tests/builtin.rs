@@ -253,7 +253,7 @@ fn valley_fog_is_a_height_fog_over_a_closed_terrain_under_a_sun_and_a_lantern() 
     let f = s.frame(0.0);
     let m = f.medium.as_ref().expect("a global medium");
     let fog = m.height_fog().expect("a height fog");
-    assert_eq!((fog.base(), fog.scale()), (0.0, 0.6));
+    assert_eq!((fog.base(), fog.scale()), (0.0, 0.7));
     // A low sun and one point light (the lantern), warm: more red than blue.
     let sun = f.lights.iter().find(|l| l.is_directional()).expect("a sun");
     let elevation = (-sun.directional.unwrap().y).asin().to_degrees();

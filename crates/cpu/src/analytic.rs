@@ -570,14 +570,22 @@ impl PieceCtx<'_> {
         let mut out = [0.0; 3];
         match self.kind {
             Kind::Global => {
+                let mut g = 0.0;
                 for c in 0..3 {
-                    if c > 0 && kt[c] == kt[c - 1] {
-                        // Same extinction as the previous channel: same Γ, other factor.
-                        out[c] = out[c - 1] * (self.tau_front[c - 1] - self.tau_front[c]).exp();
-                        continue;
+                    // Same extinction as the previous channel: same Γ, its own factor (kept
+                    // per channel: a ratio of two factors is NaN when both vanish).
+                    if c == 0 || kt[c] != kt[c - 1] {
+                        g = scatter::gamma(
+                            self.method,
+                            &phase,
+                            kt[c],
+                            self.o,
+                            self.w,
+                            a,
+                            b,
+                            self.s,
+                        );
                     }
-                    let g =
-                        scatter::gamma(self.method, &phase, kt[c], self.o, self.w, a, b, self.s);
                     out[c] = g * (-(self.tau_front[c] - kt[c] * self.piece.x_a)).exp();
                 }
             }
@@ -596,12 +604,13 @@ impl PieceCtx<'_> {
                 } else {
                     RModel::Exact
                 };
+                let mut g = 0.0;
                 for c in 0..3 {
                     if c > 0 && kt[c] == kt[c - 1] {
-                        out[c] = out[c - 1] * (self.tau_front[c - 1] - self.tau_front[c]).exp();
+                        out[c] = g * (-self.tau_front[c]).exp();
                         continue;
                     }
-                    let g = scatter::gamma_bounded(
+                    g = scatter::gamma_bounded(
                         self.method,
                         &phase,
                         kt[c],

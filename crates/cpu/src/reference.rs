@@ -298,9 +298,8 @@ fn sun(
                 // Inverse CDF in the column: c = −ln(1 − u·mass)/k beyond x_a, at the distance
                 // where the column reaches c (c itself in a homogeneous medium).
                 let c_s = -(-u * mass).ln_1p() / k;
-                let Some(s) = medium.distance_to_column(start, w, c_s) else {
-                    continue;
-                };
+                // (None only by rounding at the very top of an upward ray's column: its end.)
+                let s = medium.distance_to_column(start, w, c_s).unwrap_or(len);
                 let xs = (piece.x_a + s).min(piece.x_b);
                 if !xs.is_finite() {
                     continue;

@@ -148,8 +148,8 @@ fn fog_closed_form(
     let column = medium.column(xa, w, b - a);
     let kt = medium.kt();
     std::array::from_fn(|c| {
-        let t_a = (-(tau_front[c] + tau_in[c] + tau_sun[c])).exp();
-        scatter::height::sun_height_closed(kt[c], t_a, column, w.y, toward.y)
+        let ln_t_a = -(tau_front[c] + tau_in[c] + tau_sun[c]);
+        scatter::height::sun_height_closed(kt[c], ln_t_a, column, w.y, toward.y)
     })
 }
 

@@ -20,7 +20,8 @@
 //!    integrand is negligible: cut (an upward ray that never reaches the tail depth ends here);
 //! 3. the rest is cut into equal parts over which ln ρ changes by at most [`PART_SPAN`], and each
 //!    of those into parts of equal column over which the view optical depth of the most
-//!    extinguishing channel grows by at most [`PART_SPAN`], at most [`MAX_PARTS`] in all.
+//!    extinguishing channel grows by at most [`PART_SPAN`] (up to that channel's own tail depth;
+//!    beyond it, of the least extinguishing one), at most [`MAX_PARTS`] in all.
 //!
 //! Each part is then integrated by Gauss–Legendre, in the φ-form for a point light
 //! ([`gl_phi_parts`]; docs/math.md §7a: dx/r² = dφ/h removes the 1/r² peak), and in x for the
@@ -170,7 +171,7 @@ impl Parts {
 
     /// How many parts there are (0 for a segment that contributes nothing).
     pub fn count(&self) -> usize {
-        self.len.saturating_sub(1)
+        self.iter().count()
     }
 
     fn push(&mut self, x: f64) {
@@ -252,24 +253,41 @@ pub fn plan(
     }
     let n = parts.len;
     parts.bounds[..n].sort_unstable_by(f64::total_cmp);
-    // 5. Parts of equal column where the view optical depth grows by more than PART_SPAN.
-    let total_depth = kt_max * fog.column(start, w.y, b - a);
+    // 5. Parts of equal column where the view optical depth grows by more than PART_SPAN: in
+    //    the most extinguishing channel up to its own tail depth (beyond it that channel
+    //    weighs below e^{−50}), in the least extinguishing one after that.
+    let column_total = fog.column(start, w.y, b - a);
+    let depth_of = |c_from_a: f64, c: f64| {
+        let fast = (TAIL_DEPTHS / kt_max - c_from_a).clamp(0.0, c);
+        kt_max * fast + kt_min * (c - fast)
+    };
+    let total_depth = depth_of(0.0, column_total);
     if total_depth > PART_SPAN {
         let room = MAX_PARTS + 1 - n;
         let depth_span = PART_SPAN.max(total_depth / room.max(1) as f64);
+        let mut c_from_a = 0.0;
         for i in 0..n - 1 {
             let (pa, pb) = (parts.bounds[i], parts.bounds[i + 1]);
             let p0 = o + pa * w;
-            let depth = kt_max * fog.column(p0, w.y, pb - pa);
+            let c_part = fog.column(p0, w.y, pb - pa);
+            let depth = depth_of(c_from_a, c_part);
             let m = (depth / depth_span).ceil() as usize;
-            let c_step = depth / kt_max / m.max(1) as f64;
+            // Equal steps in depth, mapped back to the column (depth_of is piecewise linear).
             for j in 1..m {
-                if let Some(s) = fog.distance_to_column(p0, w.y, j as f64 * c_step)
+                let target = j as f64 * depth / m as f64;
+                let fast = (TAIL_DEPTHS / kt_max - c_from_a).clamp(0.0, c_part);
+                let c_at = if target <= kt_max * fast {
+                    target / kt_max
+                } else {
+                    fast + (target - kt_max * fast) / kt_min
+                };
+                if let Some(s) = fog.distance_to_column(p0, w.y, c_at)
                     && pa + s < pb
                 {
                     parts.push(pa + s);
                 }
             }
+            c_from_a += c_part;
         }
         let n = parts.len;
         parts.bounds[..n].sort_unstable_by(f64::total_cmp);
@@ -410,25 +428,37 @@ pub fn sun_height(
 /// d(τ + τ_sun)/dx = kt ρ (1 − ω_y / t_up), a constant times ρ, so with c = kt (1 − ω_y/t_up),
 /// ΔE = c · C(a, b) and T(a) = e^{−τ(O, X(a)) − τ_sun(X(a))}:
 ///
-///   ∫ = T(a) · C(a, b) · (1 − e^{−ΔE}) / ΔE,
+///   ∫ = T(a) · C(a, b) · (1 − e^{−ΔE}) / ΔE = T(b) · C(a, b) · (e^{ΔE} − 1) / ΔE,
 ///
-/// which is T(a)/c for an infinite column (c > 0 there: a level or descending ray). `t_a` is
-/// T(a), `column` C(a, b) (may be ∞), `dir_y` = ω_y and `t_up` the sun direction's y (> 0).
-pub fn sun_height_closed(kt: f64, t_a: f64, column: f64, dir_y: f64, t_up: f64) -> f64 {
-    if !(t_a > 0.0) || !(column > 0.0) || !(t_up > 0.0) {
+/// evaluated from the end with the larger transmittance (T(a) for ΔE ≥ 0, T(b) = T(a) e^{−ΔE}
+/// for a ray climbing more steeply than the sun, where T(a) may underflow while T(b) does not),
+/// so the factor lies in (0, 1]; T(a)/c for an infinite column (c > 0 there: a level or
+/// descending ray). `ln_t_a` is ln T(a), `column` C(a, b) (may be ∞), `dir_y` = ω_y and `t_up`
+/// the sun direction's y (> 0).
+pub fn sun_height_closed(kt: f64, ln_t_a: f64, column: f64, dir_y: f64, t_up: f64) -> f64 {
+    if !(ln_t_a > f64::NEG_INFINITY) || !(column > 0.0) || !(t_up > 0.0) {
         return 0.0;
     }
     let c = kt * (1.0 - dir_y / t_up);
     if column.is_infinite() {
-        return if c > 0.0 { t_a / c } else { 0.0 };
+        return if c > 0.0 { ln_t_a.exp() / c } else { 0.0 };
     }
     let de = c * column;
-    let factor = if de == 0.0 { 1.0 } else { -(-de).exp_m1() / de };
-    t_a * column * factor
+    if de == 0.0 {
+        return ln_t_a.exp() * column;
+    }
+    let (ln_t, z) = if de > 0.0 {
+        (ln_t_a, de)
+    } else {
+        (ln_t_a - de, -de)
+    };
+    ln_t.exp() * column * (-(-z).exp_m1() / z)
 }
 
 /// [`gamma_height`] in single precision, node for node as the WGSL evaluator
 /// (`gamma_height_gl16` in crepuscular-gpu's gamma.wgsl) computes it, for the accuracy study.
+/// The parts are planned in f64 (where the breakpoints fall changes the integral only within
+/// the rule's error; the GPU plans them in f32). An invalid profile gives 0.
 #[allow(clippy::too_many_arguments)]
 pub fn gamma_height_f32(
     phase: &Phase,
@@ -451,10 +481,9 @@ pub fn gamma_height_f32(
     let start = o + a * w;
     // The parts are planned in f64 (where they fall does not change the integral; the GPU
     // plans them in f32), and integrated in f32.
-    let fog64 = HeightFog::new(f64::from(base), f64::from(scale)).unwrap_or(HeightFog {
-        base: 0.0,
-        scale: 1.0,
-    });
+    let Ok(fog64) = HeightFog::new(f64::from(base), f64::from(scale)) else {
+        return 0.0;
+    };
     let (o64, w64, s64) = (o.as_dvec3(), w.as_dvec3(), s.as_dvec3());
     let v = s64 - o64;
     let foot = (v.dot(w64), v.cross(w64).length().max(crate::H_MIN));

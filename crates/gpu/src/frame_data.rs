@@ -66,11 +66,13 @@ pub struct FrameUniform {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MediumGpu {
-    /// Extinction kt per metre, RGB (w unused).
+    /// Extinction kt per metre, RGB (at the base height for a height fog); w: the height fog's
+    /// scale height H, 0 for a homogeneous medium.
     pub kt: [f32; 4],
-    /// Scattering σs = albedo·kt per metre, RGB.
+    /// Scattering σs = albedo·kt per metre, RGB (at the base height for a height fog); w: the
+    /// height fog's base height (0 for a homogeneous medium).
     pub sigma_s: [f32; 4],
-    /// Ambient radiance A of the fog term, RGB.
+    /// Ambient radiance A of the fog term, RGB (w = 0).
     pub ambient: [f32; 4],
     /// The phase function.
     pub phase: PhaseUniform,
@@ -329,9 +331,17 @@ fn medium_gpu(medium: &scatter::Medium, shape: ShapeUniform) -> MediumGpu {
     let kt = medium.kt();
     let ss = medium.sigma_s();
     let a = medium.ambient();
+    // A height fog: its scale height in kt.w (> 0 marks the fog), its base height in sigma_s.w.
+    // (f32's range: a scale height beyond it reads as homogeneous, ρ ≈ 1 everywhere.)
+    let (scale, base) = medium.height_fog().map_or((0.0, 0.0), |f| {
+        (
+            (f.scale() as f32).clamp(f32::MIN_POSITIVE, 1e30),
+            (f.base() as f32).clamp(-1e30, 1e30),
+        )
+    });
     MediumGpu {
-        kt: [kt[0] as f32, kt[1] as f32, kt[2] as f32, 0.0],
-        sigma_s: [ss[0] as f32, ss[1] as f32, ss[2] as f32, 0.0],
+        kt: [kt[0] as f32, kt[1] as f32, kt[2] as f32, scale],
+        sigma_s: [ss[0] as f32, ss[1] as f32, ss[2] as f32, base],
         ambient: [a[0] as f32, a[1] as f32, a[2] as f32, 0.0],
         phase: PhaseUniform::new(&medium.phase()),
         shape,

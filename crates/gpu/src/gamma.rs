@@ -7,7 +7,12 @@
 //! * `gamma_gl8`: the same with 8 nodes (the budget evaluator);
 //! * `gamma_taylor4`: the paper's degree-4 Taylor formula about θ = 0 (its eq. 2, docs/math.md §4);
 //! * `gamma_bounded_gl16`: a convex bounded medium with the exact in-medium light path at every
-//!   node (docs/math.md §6).
+//!   node (docs/math.md §6);
+//! * `gamma_height_gl16`: an exponential height fog (docs/math.md §12): the parts of
+//!   `scatter::height::plan` planned in f32 (`fog_plan`), Gauss–Legendre in the φ-form on each
+//!   with the closed-form columns (`fog_column`) at every node, node for node as
+//!   `scatter::height::gamma_height_f32`. The renderer's height-fog pieces use the same plan,
+//!   columns and node geometry (world.wgsl `inscatter_fog`).
 //!
 //! The numbers (Gauss–Legendre nodes and weights, the Taylor coefficient polynomials P_i(u),
 //! H_MIN) exist once, in `scatter::constants`: [`library_wgsl`] prepends
@@ -17,6 +22,8 @@
 //!
 //! [`GammaBatch`] runs `cs_gamma_batch` over a list of [`GammaQuery`]; the tests compare it with
 //! `scatter::gamma_gl16_f32` on the accuracy grid (`scatter::accuracy::visible_grid`).
+//! [`HeightBatch`] runs `cs_gamma_height_batch` over a list of [`HeightQuery`], compared with
+//! `scatter::height::gamma_height_f32` and the f64 reference on `scatter::accuracy::height_grid`.
 
 use glam::Vec3;
 use scatter::{ConvexShape, Phase};
@@ -56,12 +63,35 @@ impl GpuMethod {
     }
 }
 
-/// The WGSL library of Γ evaluators: scatter's generated constants followed by `gamma.wgsl`.
+/// The WGSL library of Γ evaluators: scatter's generated constants, the height-fog plan's
+/// constants of `scatter::height`, then `gamma.wgsl`.
 pub fn library_wgsl() -> String {
     let mut source = scatter::wgsl_constants();
+    source.push_str(&height_constants_wgsl());
     source.push('\n');
     source.push_str(include_str!("gamma.wgsl"));
     source
+}
+
+/// The constants of `scatter::height::plan` as WGSL (`FOG_*`), so that the GPU's plan has the
+/// same rules as the CPU's without retyping a number.
+fn height_constants_wgsl() -> String {
+    use scatter::height::{DENSITY_WINDOW, GEOMETRIC_SPAN, MAX_PARTS, PART_SPAN, TAIL_DEPTHS};
+    format!(
+        "// Height-fog plan constants (scatter::height).\n\
+         const FOG_TAIL_DEPTHS: f32 = {:?};\n\
+         const FOG_DENSITY_WINDOW: f32 = {:?};\n\
+         const FOG_PART_SPAN: f32 = {:?};\n\
+         const FOG_GEOMETRIC_SPAN: f32 = {:?};\n\
+         const FOG_MAX_PARTS: u32 = {}u;\n\
+         const FOG_MAX_BOUNDS: u32 = {}u;\n",
+        TAIL_DEPTHS as f32,
+        DENSITY_WINDOW as f32,
+        PART_SPAN as f32,
+        GEOMETRIC_SPAN as f32,
+        MAX_PARTS,
+        MAX_PARTS + 1,
+    )
 }
 
 /// The complete source of the batch compute shader.
@@ -233,6 +263,60 @@ impl GammaQuery {
     }
 }
 
+/// One height-fog segment to evaluate: Γ over [x_a, x_b] of the ray origin + x·dir for a light
+/// at `light` in an exponential height fog filling all space, extinction `kt` at the height
+/// `base`, scale height `scale` (`scatter::height::gamma_height_f32`). Rust twin of
+/// `HeightQuery` in `gamma_batch.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct HeightQuery {
+    /// Camera position O, scene units.
+    pub origin: [f32; 3],
+    /// Extinction kt per scene unit at the base height.
+    pub kt: f32,
+    /// Unit view direction ω.
+    pub dir: [f32; 3],
+    /// Segment start, distance from O.
+    pub x_a: f32,
+    /// Light position S, scene units.
+    pub light: [f32; 3],
+    /// Segment end, distance from O.
+    pub x_b: f32,
+    /// The height where the density is 1.
+    pub base: f32,
+    /// The scale height H (> 0).
+    pub scale: f32,
+    /// Padding.
+    pub _pad: [f32; 2],
+}
+
+impl HeightQuery {
+    /// A query from glam vectors.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        kt: f32,
+        base: f32,
+        scale: f32,
+        origin: Vec3,
+        dir: Vec3,
+        x_a: f32,
+        x_b: f32,
+        light: Vec3,
+    ) -> Self {
+        HeightQuery {
+            origin: origin.to_array(),
+            kt,
+            dir: dir.to_array(),
+            x_a,
+            light: light.to_array(),
+            x_b,
+            base,
+            scale,
+            _pad: [0.0; 2],
+        }
+    }
+}
+
 /// Rust twin of `BatchParams` in `gamma_batch.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
@@ -243,6 +327,101 @@ struct BatchUniform {
     _pad: [u32; 2],
 }
 
+/// Compiles entry point `entry` of the batch shader.
+fn batch_pipeline(context: &GpuContext, entry: &str) -> wgpu::ComputePipeline {
+    let module = context
+        .device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("gamma_batch.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(batch_wgsl().into()),
+        });
+    context
+        .device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: None,
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+}
+
+/// Runs `pipeline` over `count` queries (`queries`, bound at `binding`) and reads back one f32
+/// per query.
+fn run_batch(
+    context: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    uniform: BatchUniform,
+    queries: &[u8],
+    binding: u32,
+) -> Result<Vec<f32>, ReadbackError> {
+    let count = uniform.count as usize;
+    if count == 0 {
+        return Ok(Vec::new());
+    }
+    let device = &context.device;
+    let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("gamma batch params"),
+        contents: bytemuck::bytes_of(&uniform),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("gamma batch queries"),
+        contents: queries,
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let size = (count * 4) as u64;
+    let output = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("gamma batch results"),
+        size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("gamma batch staging"),
+        size,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("gamma batch bind group"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: params.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding,
+                resource: input.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: output.as_entire_binding(),
+            },
+        ],
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("gamma batch encoder"),
+    });
+    encoder.push_debug_group("gamma batch");
+    {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("gamma batch pass"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.dispatch_workgroups((count as u32).div_ceil(64), 1, 1);
+    }
+    encoder.pop_debug_group();
+    encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, size);
+    context.queue.submit([encoder.finish()]);
+    let bytes = read_buffer(context, &staging)?;
+    Ok(bytemuck::cast_slice(&bytes).to_vec())
+}
+
 /// The batch compute pass: Γ of many segments with one phase function and one method.
 pub struct GammaBatch {
     pipeline: wgpu::ComputePipeline,
@@ -251,23 +430,9 @@ pub struct GammaBatch {
 impl GammaBatch {
     /// Compiles `cs_gamma_batch`.
     pub fn new(context: &GpuContext) -> GammaBatch {
-        let module = context
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("gamma_batch.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(batch_wgsl().into()),
-            });
-        let pipeline = context
-            .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("gamma batch pipeline"),
-                layout: None,
-                module: &module,
-                entry_point: Some("cs_gamma_batch"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-        GammaBatch { pipeline }
+        GammaBatch {
+            pipeline: batch_pipeline(context, "cs_gamma_batch"),
+        }
     }
 
     /// Γ (per unit σs and intensity) of every query, in order.
@@ -278,75 +443,58 @@ impl GammaBatch {
         phase: &Phase,
         queries: &[GammaQuery],
     ) -> Result<Vec<f32>, ReadbackError> {
-        if queries.is_empty() {
-            return Ok(Vec::new());
-        }
-        let device = &context.device;
         let uniform = BatchUniform {
             phase: PhaseUniform::new(phase),
             method: method.code(),
             count: queries.len() as u32,
             _pad: [0; 2],
         };
-        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("gamma batch params"),
-            contents: bytemuck::bytes_of(&uniform),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("gamma batch queries"),
-            contents: bytemuck::cast_slice(queries),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
-        let size = (queries.len() * 4) as u64;
-        let output = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gamma batch results"),
-            size,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gamma batch staging"),
-            size,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("gamma batch bind group"),
-            layout: &self.pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: input.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: output.as_entire_binding(),
-                },
-            ],
-        });
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("gamma batch encoder"),
-        });
-        encoder.push_debug_group("gamma batch");
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("gamma batch pass"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups((queries.len() as u32).div_ceil(64), 1, 1);
+        run_batch(
+            context,
+            &self.pipeline,
+            uniform,
+            bytemuck::cast_slice(queries),
+            1,
+        )
+    }
+}
+
+/// The batch compute pass of the height-fog evaluator: `gamma_height_gl16` (or its 8-node
+/// form) of `gamma.wgsl` for many [`HeightQuery`], the renderer's plan and node arithmetic.
+pub struct HeightBatch {
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl HeightBatch {
+    /// Compiles `cs_gamma_height_batch`.
+    pub fn new(context: &GpuContext) -> HeightBatch {
+        HeightBatch {
+            pipeline: batch_pipeline(context, "cs_gamma_height_batch"),
         }
-        encoder.pop_debug_group();
-        encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, size);
-        context.queue.submit([encoder.finish()]);
-        let bytes = read_buffer(context, &staging)?;
-        Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+
+    /// Γ (per unit σs0 and intensity) of every query, in order: [`GpuMethod::Gl16`] or
+    /// [`GpuMethod::Gl8`] (the height fog has no Taylor-4 form; it evaluates as `Gl16`).
+    pub fn evaluate(
+        &self,
+        context: &GpuContext,
+        method: GpuMethod,
+        phase: &Phase,
+        queries: &[HeightQuery],
+    ) -> Result<Vec<f32>, ReadbackError> {
+        let uniform = BatchUniform {
+            phase: PhaseUniform::new(phase),
+            method: method.code(),
+            count: queries.len() as u32,
+            _pad: [0; 2],
+        };
+        run_batch(
+            context,
+            &self.pipeline,
+            uniform,
+            bytemuck::cast_slice(queries),
+            3,
+        )
     }
 }
 

@@ -433,3 +433,339 @@ fn gamma_bounded_gl16(
     }
     return half * sum / s.h;
 }
+
+// ---------------------------------------------------------------------------------------------
+// Exponential height fog (docs/math.md §12; scatter's height.rs): σt(X) = kt ρ(X),
+// ρ(X) = exp(−(X_y − base)/H). The plan constants FOG_TAIL_DEPTHS, FOG_DENSITY_WINDOW,
+// FOG_PART_SPAN, FOG_GEOMETRIC_SPAN, FOG_MAX_PARTS and FOG_MAX_BOUNDS (= FOG_MAX_PARTS + 1) come
+// from scatter::height through the generated prelude (gamma.rs `library_wgsl`).
+//
+// Infinities are kept finite here: a length ≥ FOG_INFINITE is a ray to infinity (world.wgsl's
+// INFINITE_LENGTH has the same value), and a column that would overflow (an infinite level or
+// downward ray, or a density beyond f32's range) is at most FOG_OPAQUE = e^{FOG_LN_OPAQUE}, so
+// that kt times it, and sums of a few such, stay finite and e^{−τ} is 0.
+
+const FOG_INFINITE: f32 = 1.0e30;
+const FOG_LN_OPAQUE: f32 = 69.0;
+const FOG_OPAQUE: f32 = 9.2e29;
+
+// (1 − e^{−z})/z for z ≥ 0 without cancellation (Rust: −expm1(−z)/z; 1 at z = 0): below
+// z = 0.5 its series Σ_k (−z)^k/(k+1)!, k ≤ 8 (truncation below z⁹/10! ≈ 5e−10 relative).
+fn fog_factor(z: f32) -> f32 {
+    if z < 0.5 {
+        var acc = 1.0 / 362880.0;
+        acc = 1.0 / 40320.0 - z * acc;
+        acc = 1.0 / 5040.0 - z * acc;
+        acc = 1.0 / 720.0 - z * acc;
+        acc = 1.0 / 120.0 - z * acc;
+        acc = 1.0 / 24.0 - z * acc;
+        acc = 1.0 / 6.0 - z * acc;
+        acc = 0.5 - z * acc;
+        return 1.0 - z * acc;
+    }
+    return (1.0 - exp(-z)) / z;
+}
+
+// ln(1 + x) for x > −1 (−88 where 1 + x rounds to 0), accurate near 0.
+fn log_1p(x: f32) -> f32 {
+    let u = 1.0 + x;
+    if !(u > 0.0) {
+        return -88.0;
+    }
+    if u == 1.0 {
+        return x;
+    }
+    return log(u) * (x / (u - 1.0));
+}
+
+// ln ρ(p) = −(p_y − base)/H.
+fn fog_log_density(base: f32, scale: f32, p: vec3<f32>) -> f32 {
+    return -(p.y - base) / scale;
+}
+
+// The column ∫_0^len ρ(p + s ω) ds of the ray from p whose unit direction has the y component
+// dir_y (scatter HeightFog::column, from the segment's denser end); len ≥ FOG_INFINITE is
+// infinite: ρ(p)/k going up, FOG_OPAQUE level or going down.
+fn fog_column(base: f32, scale: f32, p: vec3<f32>, dir_y: f32, len: f32) -> f32 {
+    if !(len > 0.0) {
+        return 0.0;
+    }
+    let k = dir_y / scale;
+    let ln_a = fog_log_density(base, scale, p);
+    if len >= FOG_INFINITE {
+        if k > 0.0 {
+            return exp(min(ln_a - log(k), FOG_LN_OPAQUE));
+        }
+        return FOG_OPAQUE;
+    }
+    let z = k * len;
+    var ln_dense = ln_a;
+    if z < 0.0 {
+        ln_dense = ln_a - z;
+    }
+    let factor = fog_factor(abs(z));
+    if ln_dense > 60.0 || len > 1.0e20 {
+        return exp(min(ln_dense + log(len * factor), FOG_LN_OPAQUE));
+    }
+    return exp(ln_dense) * len * factor;
+}
+
+// The distance s ≥ 0 along the ray at which fog_column reaches c ≥ 0, or −1 when it never does
+// (scatter HeightFog::distance_to_column). Only the plan uses it: its rounding moves breakpoints,
+// which does not change what they integrate.
+fn fog_distance_to_column(base: f32, scale: f32, p: vec3<f32>, dir_y: f32, c: f32) -> f32 {
+    if !(c > 0.0) {
+        return 0.0;
+    }
+    let k = dir_y / scale;
+    let ln_a = fog_log_density(base, scale, p);
+    if k == 0.0 {
+        return exp(min(log(c) - ln_a, FOG_LN_OPAQUE));
+    }
+    let ln_q = log(c) + log(abs(k)) - ln_a;
+    if k > 0.0 {
+        if ln_q >= 0.0 {
+            return -1.0;
+        }
+        return -log_1p(-exp(ln_q)) / k;
+    }
+    var ln_1p_q: f32;
+    if ln_q > 36.0 {
+        ln_1p_q = ln_q + exp(-ln_q);
+    } else {
+        ln_1p_q = log_1p(exp(ln_q));
+    }
+    return ln_1p_q / -k;
+}
+
+// The breakpoints of the parts of one segment (scatter height::plan), ascending; part j is
+// [x[j], x[j + 1]] for j + 1 < count.
+struct FogParts {
+    count: u32,
+    x: array<f32, FOG_MAX_BOUNDS>,
+}
+
+fn fog_parts_push(parts: ptr<function, FogParts>, x: f32) {
+    if (*parts).count < FOG_MAX_BOUNDS {
+        (*parts).x[(*parts).count] = x;
+        (*parts).count++;
+    }
+}
+
+fn fog_parts_sort(parts: ptr<function, FogParts>) {
+    for (var i = 1u; i < (*parts).count; i++) {
+        let v = (*parts).x[i];
+        var j = i;
+        while j > 0u && (*parts).x[j - 1u] > v {
+            (*parts).x[j] = (*parts).x[j - 1u];
+            j--;
+        }
+        (*parts).x[j] = v;
+    }
+}
+
+// The parts of [a, b] (b ≥ FOG_INFINITE: to infinity) of the ray o + x w (|w| = 1) in the fog
+// (base, scale) whose least and largest positive extinctions at the base height are kt_min and
+// kt_max; with `has_foot`, (d, h) of a point light (the foot of its perpendicular along the ray
+// and its distance to the line), else the sun. scatter height::plan, steps 1–5, in f32.
+fn fog_plan(
+    base: f32,
+    scale: f32,
+    kt_min: f32,
+    kt_max: f32,
+    o: vec3<f32>,
+    w: vec3<f32>,
+    a_in: f32,
+    b_in: f32,
+    has_foot: bool,
+    d: f32,
+    h: f32,
+) -> FogParts {
+    var parts: FogParts;
+    parts.count = 0u;
+    if !(b_in > a_in) || !(kt_max > 0.0) {
+        return parts;
+    }
+    let k = w.y / scale;
+    let start = o + a_in * w;
+    var a = a_in;
+    var b = b_in;
+    // 1. The tail beyond FOG_TAIL_DEPTHS of the least extinguishing channel.
+    let tail = fog_distance_to_column(base, scale, start, w.y, FOG_TAIL_DEPTHS / kt_min);
+    if tail >= 0.0 {
+        b = min(b, a + tail);
+    }
+    // 2. The density window: ln ρ is linear in x with slope −k.
+    if k > 0.0 {
+        b = min(b, a + FOG_DENSITY_WINDOW / k);
+    } else if k < 0.0 && b < FOG_INFINITE {
+        a = max(a, b - FOG_DENSITY_WINDOW / -k);
+    }
+    // A level ray to infinity (never cut by 1.) cannot be: its column is infinite.
+    if !(b > a) || !(b < FOG_INFINITE) {
+        return parts;
+    }
+    fog_parts_push(&parts, a);
+    fog_parts_push(&parts, b);
+    // 3. Equal parts in ln ρ.
+    let span = abs(k) * (b - a);
+    let n_rho = u32(clamp(ceil(span / FOG_PART_SPAN), 1.0, f32(FOG_MAX_PARTS)));
+    let step = (b - a) / f32(n_rho);
+    for (var i = 1u; i < n_rho; i++) {
+        fog_parts_push(&parts, a + f32(i) * step);
+    }
+    // 4. Around a point light's foot: d and d ± h 4^j.
+    if has_foot && span > FOG_GEOMETRIC_SPAN {
+        if d > a && d < b {
+            fog_parts_push(&parts, d);
+        }
+        let reach = (b - a) + abs(d - a) + abs(b - d);
+        var r = h;
+        // r grows by 4 from h ≥ H_MIN: 64 rounds pass any finite reach.
+        for (var j = 0u; j < 64u && r < reach; j++) {
+            let lo = d - r;
+            let hi = d + r;
+            if lo > a && lo < b {
+                fog_parts_push(&parts, lo);
+            }
+            if hi > a && hi < b {
+                fog_parts_push(&parts, hi);
+            }
+            r *= 4.0;
+        }
+    }
+    fog_parts_sort(&parts);
+    // 5. Parts of equal column where the view optical depth grows by more than FOG_PART_SPAN
+    //    (from `start`, the segment's own start, as height.rs does).
+    let n = parts.count;
+    let total_depth = kt_max * fog_column(base, scale, start, w.y, b - a);
+    if total_depth > FOG_PART_SPAN {
+        let room = FOG_MAX_BOUNDS - n;
+        let depth_span = max(FOG_PART_SPAN, total_depth / f32(max(room, 1u)));
+        for (var i = 0u; i + 1u < n; i++) {
+            let pa = parts.x[i];
+            let pb = parts.x[i + 1u];
+            let p0 = o + pa * w;
+            let depth = kt_max * fog_column(base, scale, p0, w.y, pb - pa);
+            let m = u32(min(ceil(depth / depth_span), 1.0e6));
+            let c_step = depth / kt_max / f32(max(m, 1u));
+            // The columns grow with j: once one is past pb (or the list is full), so are the
+            // rest, which height.rs would not keep either.
+            for (var j = 1u; j < m && parts.count < FOG_MAX_BOUNDS; j++) {
+                let s = fog_distance_to_column(base, scale, p0, w.y, f32(j) * c_step);
+                if !(s >= 0.0 && pa + s < pb) {
+                    break;
+                }
+                fog_parts_push(&parts, pa + s);
+            }
+        }
+        fog_parts_sort(&parts);
+    }
+    return parts;
+}
+
+// One φ-form node of a height-fog segment (scatter height::gl_phi_parts): the distance x of the
+// node at φ = φ_b + half (1 + node) on the part [x_a, x_b] of `s`, and the phase function at its
+// angle. Above φ = π/2 (the ray's stretch before the foot of the light) cot φ comes from
+// ψ = π − φ = ψ_a + half (1 − node), as in the renderer's nodes: in f32, φ near π carries an
+// absolute rounding of 2.4e−7, which moves x by r²/h times that (1.5e−4 at r = 7 from a light
+// at h = 0.08), a relative 1.5e−3 in ρ where ln ρ falls by 10 per unit. On such a case of the
+// height grid, scatter's gamma_height_f32 (cot φ = 1/tan φ from φ) is 2.5e−4 off the f64
+// reference, this evaluator 3e−7.
+struct FogNode {
+    x: f32,
+    phase: f32,
+}
+
+fn fog_phi_node(s: Seg, phase: PhaseParams, half: f32, node: f32) -> FogNode {
+    let phi = s.phi_b + half * (1.0 + node);
+    var out: FogNode;
+    var cot: f32;
+    if phi > 0.5 * PI {
+        let psi = s.psi_a + half * (1.0 - node);
+        cot = -cos_acc(psi) / sin_acc(psi);
+    } else {
+        cot = cos_acc(phi) / sin_acc(phi);
+    }
+    out.x = clamp(s.d + s.h * cot, s.x_a, s.x_b);
+    let sh = sin_acc(0.5 * phi);
+    let wgt = sh * sh;
+    out.phase = phase_w(phase, wgt, 1.0 - wgt);
+    return out;
+}
+
+// Γ of a point light at s over [a, b] of the ray o + x w (camera at x = 0) in a height fog
+// (base, scale) filling all space, extinction kt at the base height (scatter
+// height::gamma_height_f32, node for node but for cot φ above π/2, `fog_phi_node`, and the
+// plan, made in f32 here): ∫ p ρ e^{−τ(O, X) − τ(X, S)} / r² dx by
+// Gauss–Legendre in the φ-form (`nodes` 16 or 8) on every part of fog_plan, with the
+// closed-form columns at every node, each node's value as exp(ln ρ − τ_o − τ_s).
+fn gamma_height(
+    phase: PhaseParams,
+    kt: f32,
+    base: f32,
+    scale: f32,
+    o: vec3<f32>,
+    w: vec3<f32>,
+    a: f32,
+    b: f32,
+    s: vec3<f32>,
+    nodes: u32,
+) -> f32 {
+    if !(kt > 0.0) {
+        return 0.0;
+    }
+    let tau_a = kt * fog_column(base, scale, o, w.y, a);
+    let start = o + a * w;
+    let v = s - o;
+    let d = dot(v, w);
+    let h = max(length(cross(v, w)), H_MIN);
+    var parts = fog_plan(base, scale, kt, kt, o, w, a, b, true, d, h);
+    var nodes16 = GL16_NODES;
+    var weights16 = GL16_WEIGHTS;
+    var nodes8 = GL8_NODES;
+    var weights8 = GL8_WEIGHTS;
+    var out = 0.0;
+    for (var j = 0u; j + 1u < parts.count; j++) {
+        let seg = seg_from_dh(0.0, d, h, parts.x[j], parts.x[j + 1u]);
+        if !(seg.delta > 0.0) {
+            continue;
+        }
+        let half = 0.5 * seg.delta;
+        var sum = 0.0;
+        for (var k = 0u; k < nodes; k++) {
+            var xk = nodes16[k];
+            var wk = weights16[k];
+            if nodes == 8u {
+                xk = nodes8[k];
+                wk = weights8[k];
+            }
+            let node = fog_phi_node(seg, phase, half, xk);
+            let q = o + node.x * w;
+            let to_s = s - q;
+            let r = length(to_s);
+            var tau_s = 0.0;
+            if r > 0.0 {
+                tau_s = kt * fog_column(base, scale, q, to_s.y / r, r);
+            }
+            let tau_o = tau_a + kt * fog_column(base, scale, start, w.y, node.x - a);
+            sum += wk * node.phase * exp(fog_log_density(base, scale, q) - tau_o - tau_s);
+        }
+        out += sum * half / seg.h;
+    }
+    return out;
+}
+
+fn gamma_height_gl16(
+    phase: PhaseParams,
+    kt: f32,
+    base: f32,
+    scale: f32,
+    o: vec3<f32>,
+    w: vec3<f32>,
+    a: f32,
+    b: f32,
+    s: vec3<f32>,
+) -> f32 {
+    return gamma_height(phase, kt, base, scale, o, w, a, b, s, 16u);
+}

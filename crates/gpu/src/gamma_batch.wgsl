@@ -41,3 +41,38 @@ fn cs_gamma_batch(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     results[i] = value;
 }
+
+// Rust twin: `HeightQuery` in gamma.rs: a segment in a height fog (base, scale) filling space.
+struct HeightQuery {
+    origin: vec3<f32>,
+    kt: f32,
+    dir: vec3<f32>,
+    x_a: f32,
+    light: vec3<f32>,
+    x_b: f32,
+    base: f32,
+    scale: f32,
+    _pad0: f32,
+    _pad1: f32,
+}
+
+@group(0) @binding(3) var<storage, read> height_queries: array<HeightQuery>;
+
+// Γ of a point light in a height fog (gamma_height_gl16; gl8 for method 1).
+@compute @workgroup_size(64)
+fn cs_gamma_height_batch(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.count {
+        return;
+    }
+    let q = height_queries[i];
+    var value: f32;
+    if params.method == 1u {
+        value = gamma_height(params.phase, q.kt, q.base, q.scale, q.origin, q.dir, q.x_a, q.x_b,
+            q.light, 8u);
+    } else {
+        value = gamma_height_gl16(params.phase, q.kt, q.base, q.scale, q.origin, q.dir, q.x_a,
+            q.x_b, q.light);
+    }
+    results[i] = value;
+}

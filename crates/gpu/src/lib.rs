@@ -27,8 +27,9 @@
 //! Modules:
 //! * [`context`]: instance/adapter/device with a forced-backend option and a clear error when
 //!   no adapter exists.
-//! * [`gamma`]: Γ in WGSL (`gl16`, `gl8`, `taylor4`, bounded `gl16`) with constants generated
-//!   from crepuscular-scatter, and a compute pass evaluating it for a batch of segments.
+//! * [`gamma`]: Γ in WGSL (`gl16`, `gl8`, `taylor4`, bounded `gl16`, height-fog `gl16`) with
+//!   constants generated from crepuscular-scatter, and compute passes evaluating it for a batch
+//!   of segments.
 //! * [`frame_data`]: the GPU twins of the frame (camera, media, lights, materials) and the CPU
 //!   stages 1–2 (silhouettes, shadow planes, caps, the paper's order).
 //! * [`renderer`]: the per-frame pipeline (stages 3–5), exact, paper and compute shadow modes,

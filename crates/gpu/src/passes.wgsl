@@ -107,7 +107,7 @@ fn fs_fog(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
         x_end = INFINITE_LENGTH;
     }
     let pieces = view_pieces(camera_pos(), dir, x_end);
-    return vec4<f32>(ambient_fog(pieces), 1.0);
+    return vec4<f32>(ambient_fog(pieces, camera_pos(), dir), 1.0);
 }
 
 // Blinn–Phong of one light at a surface sample, attenuated on the light path and on the view

@@ -344,7 +344,7 @@ fn cs_shade(
     if gp.w < 0.0 {
         fog_end = INFINITE_LENGTH;
     }
-    var total = ambient_fog(view_pieces(o, dir, fog_end));
+    var total = ambient_fog(view_pieces(o, dir, fog_end), o, dir);
     let tile = wid.y * params.tiles.x + wid.x;
     let m = params.tiles.z * params.lists.z;
     var tested = 0u;

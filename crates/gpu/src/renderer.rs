@@ -32,7 +32,12 @@
 //!
 //! The radiance is crates/cpu's model (its crate documentation), so the GPU and the analytic
 //! CPU renderer agree per pixel; Γ is the WGSL φ-form Gauss–Legendre of `gamma.wgsl` with the
-//! exact optical depth through the media field at every node.
+//! exact optical depth through the media field at every node. In an exponential height fog
+//! (docs/math.md §12; any medium, global or bounded) optical depths are the fog's closed-form
+//! columns, in-scattering is integrated on the parts of the height plan (`fog_plan`, the f32
+//! twin of `scatter::height::plan`) in every shadow mode, and a global height fog attenuates
+//! the sun's path (the sun's in-scattering then has a closed form where the fog is the only
+//! medium).
 //!
 //! The renderer does not assume headless: [`Renderer::encode`] records a frame into its HDR
 //! target and [`crate::ToneMapPass`] maps that to any surface; [`Renderer::render`] also reads
@@ -104,7 +109,7 @@ pub struct RenderOptions {
     /// Γ evaluator: [`GpuMethod::Gl16`] (default), [`GpuMethod::Gl8`], or the paper's
     /// [`GpuMethod::Taylor4`] (used where its assumptions hold: light paths through one
     /// homogeneous medium, with the paper's constant R in bounded media; Gauss–Legendre 16
-    /// with exact light paths elsewhere, as in crates/cpu).
+    /// with exact light paths elsewhere, height-fog pieces included, as in crates/cpu).
     pub method: GpuMethod,
     /// Crossing-list pool size in nodes per pixel (exact mode), default 8; the pool grows by
     /// itself when a frame overflows it.

@@ -3,11 +3,13 @@
 //
 //   L = L_surface(P) T(O, P)
 //     + Σ_lights Σ_pieces σs I ∫_piece p(cos α) V_S(X) T(S, X) T(O, X) / r(X)² dx
-//     + Σ_pieces A T(O, X(x_a)) (1 − e^{−kt (x_b − x_a)})
+//     + Σ_pieces A T(O, X(x_a)) (1 − e^{−τ_piece})
 //
 // Media rule: a point belongs to the first listed bounded medium containing it, otherwise to
-// the global medium (slot 0 of `media`, when `has_global`). T = e^{−τ} with τ the exact optical
-// depth through this piecewise-constant field, per RGB channel, for view and light paths.
+// the global medium (slot 0 of `media`, when `has_global`). Each medium is homogeneous or an
+// exponential height fog (σt = kt ρ(X), σs = σs0 ρ(X), docs/math.md §12). T = e^{−τ} with τ the
+// exact optical depth through this field, per RGB channel, for view and light paths: per media
+// piece kt · length (homogeneous) or kt · column (height fog, `fog_column` in gamma.wgsl).
 //
 // Compiled after the scatter constant prelude and gamma.wgsl.
 
@@ -37,8 +39,12 @@ struct FrameParams {
 
 // Rust twin: `MediumGpu` in frame_data.rs.
 struct MediumGpu {
+    // extinction kt (xyz; at the base height for a height fog), scale height H (w; 0 for a
+    // homogeneous medium)
     kt: vec4<f32>,
+    // scattering σs (xyz; at the base height for a height fog), base height (w)
     sigma_s: vec4<f32>,
+    // ambient radiance A (xyz), 0
     ambient: vec4<f32>,
     phase: PhaseParams,
     shape: Shape,
@@ -149,6 +155,24 @@ fn medium_kt(owner: i32) -> vec3<f32> {
     return media[owner].kt.xyz;
 }
 
+// Whether the medium is an exponential height fog (its scale height is stored in kt.w).
+fn is_fog(m: MediumGpu) -> bool {
+    return m.kt.w > 0.0;
+}
+
+// kt · column of [x0, x1] of the ray origin + x dir (|dir| = 1) in medium `owner`, per channel:
+// kt (x1 − x0) for a homogeneous medium, 0 for clear space.
+fn medium_depth(owner: i32, origin: vec3<f32>, dir: vec3<f32>, x0: f32, x1: f32) -> vec3<f32> {
+    if owner < 0 {
+        return vec3<f32>(0.0);
+    }
+    let m = media[owner];
+    if is_fog(m) {
+        return m.kt.xyz * fog_column(m.sigma_s.w, m.kt.w, origin + x0 * dir, dir.y, x1 - x0);
+    }
+    return m.kt.xyz * (x1 - x0);
+}
+
 // Breakpoints in [s0, s1] of the line origin + s·dir against every bounded medium, sorted.
 struct Breaks {
     count: u32,
@@ -196,9 +220,7 @@ fn optical_depth(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     if !(len > 0.0) {
         return vec3<f32>(0.0);
     }
-    if frame.counts.y <= 1u {
-        return medium_kt(owner_at(a)) * len;
-    }
+    // With the global medium alone, one sub-interval [0, 1] (its owner is the same everywhere).
     let br = line_breaks(a, dir, 0.0, 1.0);
     var tau = vec3<f32>(0.0);
     for (var i = 0u; i + 1u < br.count; i++) {
@@ -206,7 +228,13 @@ fn optical_depth(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
         let s1 = br.s[i + 1u];
         if s1 > s0 {
             let owner = owner_at(a + (0.5 * (s0 + s1)) * dir);
-            tau += medium_kt(owner) * ((s1 - s0) * len);
+            // The length, or a height fog's column.
+            var column = (s1 - s0) * len;
+            if owner >= 0 && is_fog(media[owner]) {
+                let m = media[owner];
+                column = fog_column(m.sigma_s.w, m.kt.w, a + s0 * dir, dir.y / len, column);
+            }
+            tau += medium_kt(owner) * column;
         }
     }
     return tau;
@@ -255,19 +283,20 @@ fn view_pieces(origin: vec3<f32>, dir: vec3<f32>, x_end: f32) -> Pieces {
                 p.count++;
             }
         }
-        tau += medium_kt(owner) * (s1 - s0);
+        tau += medium_depth(owner, origin, dir, s0, s1);
     }
     p.tau_end = tau;
     return p;
 }
 
-// Σ_pieces A T(O, x_a) (1 − e^{−kt (x_b − x_a)}): the ambient fog of a view ray.
-fn ambient_fog(p: Pieces) -> vec3<f32> {
+// Σ_pieces A T(O, x_a) (1 − e^{−τ_piece}): the ambient fog of the view ray origin + x dir, τ_piece
+// the piece's optical depth (kt (x_b − x_a) for a homogeneous medium).
+fn ambient_fog(p: Pieces, origin: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
     var out = vec3<f32>(0.0);
     for (var i = 0u; i < p.count; i++) {
         let m = media[p.owner[i]];
-        let len = p.x_b[i] - p.x_a[i];
-        out += m.ambient.xyz * exp(-p.tau_a[i]) * one_minus_exp(-m.kt.xyz * len);
+        let depth = medium_depth(p.owner[i], origin, dir, p.x_a[i], p.x_b[i]);
+        out += m.ambient.xyz * exp(-p.tau_a[i]) * one_minus_exp(-depth);
     }
     return out;
 }
@@ -421,12 +450,24 @@ fn inscatter_taylor4(
     return out;
 }
 
-// σs I ∫_{x_a}^{x_b} e p T(S, X) T(O, X) / r² dx over part of piece i of the ray, by
-// Gauss–Legendre in the φ-form (16 or 8 nodes): dx / r² = dφ / h, nodes φ_k in [φ_b, φ_a],
-// with the exact optical depth of every light path. `band`: a soft spot's band, where the
-// emission factor e is evaluated at every node (crates/cpu analytic `gl_phi`); elsewhere e = 1
-// and, with the Taylor-4 evaluator, `inscatter_taylor4` is used where the paper's assumptions
-// hold.
+// The in-scattered radiance of `light` over [x_a, x_b] of piece i of the ray:
+// * a point light: σs I ∫ e p ρ T(S, X) T(O, X) / r² dx by Gauss–Legendre in the φ-form (16 or 8
+//   nodes): dx / r² = dφ / h, nodes φ_k in [φ_b, φ_a], with the exact optical depth of every
+//   light path. `band`: a soft spot's band, where the emission factor e is evaluated at every
+//   node (crates/cpu analytic `gl_phi`); elsewhere e = 1 and, with the Taylor-4 evaluator,
+//   `inscatter_taylor4` is used where the paper's assumptions hold (homogeneous pieces only);
+// * the sun (crates/cpu sun.rs): σs E p(−t·ω) ∫ ρ T_sun(X) T(O, X) dx, the phase angle constant
+//   along the ray; in closed form when the global medium is the only one (`inscatter_sun_closed`),
+//   otherwise by Gauss–Legendre in x with the exact optical depth toward the sun at every node:
+//   on four panels growing by 4× in a homogeneous piece (cut where its slowest channel has
+//   decayed by e^{−50}).
+// A height-fog piece (ρ = e^{−(X_y − base)/H}, docs/math.md §12; ρ = 1 otherwise) is first cut
+// into the parts of `fog_plan` (gamma.wgsl), one rule on each (16 nodes under Taylor-4, which has
+// no height form), with τ(O, X) = τ at the piece's start + kt · column from it and each node's
+// value exp(ln ρ − τ_o − τ_s), so that an overflowing ρ makes no NaN.
+//
+// One node loop serves every case: the driver inlines every call site, and lavapipe's compile
+// time grows with each copy of optical_depth and sun_optical_depth.
 fn inscatter_piece(
     p: Pieces,
     i: u32,
@@ -440,69 +481,177 @@ fn inscatter_piece(
     if !(x_b > x_a) {
         return vec3<f32>(0.0);
     }
-    if is_directional(light) {
-        return inscatter_sun(p, i, x_a, x_b, origin, dir, light);
+    let m = media[p.owner[i]];
+    let fog = is_fog(m);
+    let sun = is_directional(light);
+    let global_only = frame.counts.y <= 1u;
+    if sun && global_only {
+        return inscatter_sun_closed(p, i, x_a, x_b, origin, dir, light);
     }
-    if frame.counts.w == 4u && !band {
+    if !sun && !fog && frame.counts.w == 4u && !band {
         let t = inscatter_taylor4(p, i, x_a, x_b, origin, dir, light);
         if t.used {
             return t.value;
         }
     }
-    let m = media[p.owner[i]];
-    let s_pos = light.position.xyz;
-    let v = s_pos - origin;
-    let s = seg_from_dh(0.0, dot(v, dir), length(cross(v, dir)), x_a, x_b);
-    if !(s.delta > 0.0) {
-        return vec3<f32>(0.0);
-    }
-    let half = 0.5 * s.delta;
-    let global_only = frame.counts.y <= 1u;
     let kt = m.kt.xyz;
-    // τ(O, X) = tau_a + kt (x − piece start).
+    // A point light's position S, or the sun's travel direction t.
+    let s_pos = light.position.xyz;
+    var d = 0.0;
+    var h = 1.0;
+    if !sun {
+        let v = s_pos - origin;
+        d = dot(v, dir);
+        h = length(cross(v, dir));
+    }
+    // The parts: a height fog's plan; four panels for the sun in a homogeneous piece (their
+    // bounds below); the whole of [x_a, x_b] for a point light in a homogeneous piece.
+    var parts: FogParts;
+    parts.count = 0u;
+    var b_sun = x_b;
+    if fog {
+        // The plan's tail follows the least extinguishing channel that scatters, its column
+        // parts the most extinguishing one.
+        var kt_min = INFINITE_LENGTH;
+        var kt_max = 0.0;
+        for (var c = 0; c < 3; c++) {
+            if m.sigma_s[c] > 0.0 && kt[c] > 0.0 {
+                kt_min = min(kt_min, kt[c]);
+            }
+            kt_max = max(kt_max, kt[c]);
+        }
+        if kt_min >= INFINITE_LENGTH {
+            return vec3<f32>(0.0);
+        }
+        parts = fog_plan(m.sigma_s.w, m.kt.w, kt_min, kt_max, origin, dir, x_a, x_b, !sun, d,
+            max(h, H_MIN));
+    } else if sun {
+        // Beyond 50 optical depths of the slowest decaying channel the tail weighs below
+        // e^{−50}: cut there (finite and infinite pieces alike).
+        var kmin = INFINITE_LENGTH;
+        for (var c = 0; c < 3; c++) {
+            if kt[c] > 0.0 {
+                kmin = min(kmin, kt[c]);
+            }
+        }
+        if kmin >= INFINITE_LENGTH {
+            return vec3<f32>(0.0);
+        }
+        b_sun = min(x_b, x_a + 50.0 / kmin);
+        parts.count = 5u;
+    } else {
+        parts.count = 2u;
+        parts.x[0] = x_a;
+        parts.x[1] = x_b;
+    }
+    // τ(O, X) = tau_piece + kt x in a homogeneous piece.
     let tau_piece = p.tau_a[i] - kt * p.x_a[i];
-    var sum = vec3<f32>(0.0);
+    let piece_start = origin + p.x_a[i] * dir;
     let n = select(16u, 8u, frame.counts.w == 8u);
     var nodes16 = GL16_NODES;
     var weights16 = GL16_WEIGHTS;
     var nodes8 = GL8_NODES;
     var weights8 = GL8_WEIGHTS;
-    for (var k = 0u; k < n; k++) {
-        var xk: f32;
-        var wk: f32;
-        if n == 8u {
-            xk = nodes8[k];
-            wk = weights8[k];
+    var out = vec3<f32>(0.0);
+    // The sun's panels in a homogeneous piece: 1, 4, 16, 64 / 85 of it, short ones where the
+    // faster channels decay, long ones for the slowest.
+    var lo = x_a;
+    var len = (b_sun - x_a) / 85.0;
+    for (var j = 0u; j + 1u < parts.count; j++) {
+        let pa = parts.x[j];
+        let pb = parts.x[j + 1u];
+        var s: Seg;
+        var half: f32;
+        var mid = 0.0;
+        if !sun {
+            s = seg_from_dh(0.0, d, h, pa, pb);
+            half = 0.5 * s.delta;
+        } else if fog {
+            mid = 0.5 * (pa + pb);
+            half = 0.5 * (pb - pa);
         } else {
-            xk = nodes16[k];
-            wk = weights16[k];
+            mid = lo + 0.5 * len;
+            half = 0.5 * len;
+            lo += len;
+            len *= 4.0;
         }
-        let phi = s.phi_b + half * (1.0 + xk);
-        let psi = s.psi_a + half * (1.0 - xk);
-        let sh = sin_acc(0.5 * phi);
-        let ch = sin_acc(0.5 * psi);
-        var sin_phi = sin_acc(phi);
-        var cos_phi = cos_acc(phi);
-        if phi > 0.5 * PI {
-            sin_phi = sin_acc(psi);
-            cos_phi = -cos_acc(psi);
+        if !(half > 0.0) {
+            continue;
         }
-        let x = s.d + s.h * cos_phi / sin_phi;
-        var tau: vec3<f32>;
-        if global_only {
-            // x + r = d + h cot(φ/2) (docs/math.md §3).
-            tau = kt * (s.d + s.h * (cos_acc(0.5 * phi) / sh));
-        } else {
-            let xp = origin + x * dir;
-            tau = tau_piece + kt * x + optical_depth(xp, s_pos);
+        var sum = vec3<f32>(0.0);
+        for (var k = 0u; k < n; k++) {
+            var xk: f32;
+            var wk: f32;
+            if n == 8u {
+                xk = nodes8[k];
+                wk = weights8[k];
+            } else {
+                xk = nodes16[k];
+                wk = weights16[k];
+            }
+            var x: f32;
+            var wt: f32;
+            var phi = 0.0;
+            var sh = 1.0;
+            if sun {
+                x = mid + half * xk;
+                wt = wk * half;
+            } else {
+                phi = s.phi_b + half * (1.0 + xk);
+                let psi = s.psi_a + half * (1.0 - xk);
+                sh = sin_acc(0.5 * phi);
+                let ch = sin_acc(0.5 * psi);
+                var sin_phi = sin_acc(phi);
+                var cos_phi = cos_acc(phi);
+                if phi > 0.5 * PI {
+                    sin_phi = sin_acc(psi);
+                    cos_phi = -cos_acc(psi);
+                }
+                x = s.d + s.h * cos_phi / sin_phi;
+                if fog {
+                    x = clamp(x, pa, pb);
+                }
+                var emission = 1.0;
+                if band {
+                    emission = spot_falloff(light, origin + x * dir);
+                }
+                wt = (wk * emission) * phase_w(m.phase, sh * sh, ch * ch);
+            }
+            let q = origin + x * dir;
+            var tau_s = vec3<f32>(0.0);
+            if sun {
+                tau_s = sun_optical_depth(q, -s_pos);
+            } else if fog || !global_only {
+                tau_s = optical_depth(q, s_pos);
+            }
+            var value: vec3<f32>;
+            if fog {
+                let tau_o = p.tau_a[i]
+                    + kt * fog_column(m.sigma_s.w, m.kt.w, piece_start, dir.y, x - p.x_a[i]);
+                value = exp(fog_log_density(m.sigma_s.w, m.kt.w, q) - tau_o - tau_s);
+            } else if !sun && global_only {
+                // x + r = d + h cot(φ/2) (docs/math.md §3).
+                value = exp(-(kt * (s.d + s.h * (cos_acc(0.5 * phi) / sh))));
+            } else {
+                value = exp(-(tau_piece + kt * x + tau_s));
+            }
+            if sun {
+                out += wt * value;
+            } else {
+                sum += wt * value;
+            }
         }
-        var emission = 1.0;
-        if band {
-            emission = spot_falloff(light, origin + x * dir);
+        if !sun {
+            out += half * sum / s.h;
         }
-        sum += (wk * emission) * phase_w(m.phase, sh * sh, ch * ch) * exp(-tau);
     }
-    return m.sigma_s.xyz * light.intensity.xyz * (half * sum / s.h);
+    if sun {
+        // w = (1 + cos α)/2 = |ω − t|²/4 and w̄ = |ω + t|²/4 keep the forward peak precise.
+        let t = s_pos;
+        let ph = phase_w(m.phase, 0.25 * dot(dir - t, dir - t), 0.25 * dot(dir + t, dir + t));
+        return m.sigma_s.xyz * light.intensity.xyz * (ph * out);
+    }
+    return m.sigma_s.xyz * light.intensity.xyz * out;
 }
 
 // Whether `light` is a directional light (the sun): LightGpu.position = (t, 0).
@@ -511,10 +660,13 @@ fn is_directional(light: LightGpu) -> bool {
 }
 
 // The optical depth of the path from `a` toward a light at infinity in the unit direction
-// `toward`: the bounded media it crosses; the global medium does not attenuate the sun's path
+// `toward`: the bounded media it crosses, and the global medium only when it is a height fog
+// (its column toward the sun is finite, ρ(X) H / t_y for t_y > 0, FOG_OPAQUE for a sun at or
+// below the horizon); a homogeneous global medium does not attenuate the sun's path
 // (docs/scene-format.md; crates/cpu media::sun_optical_depth).
 fn sun_optical_depth(a: vec3<f32>, toward: vec3<f32>) -> vec3<f32> {
-    if frame.counts.y <= 1u {
+    let global_fog = frame.counts.z == 1u && is_fog(media[0]);
+    if frame.counts.y <= 1u && !global_fog {
         return vec3<f32>(0.0);
     }
     let br = line_breaks(a, toward, 0.0, INFINITE_LENGTH);
@@ -522,23 +674,48 @@ fn sun_optical_depth(a: vec3<f32>, toward: vec3<f32>) -> vec3<f32> {
     for (var i = 0u; i + 1u < br.count; i++) {
         let s0 = br.s[i];
         let s1 = br.s[i + 1u];
-        if s1 > s0 && s1 < INFINITE_LENGTH {
-            let owner = owner_at(a + (0.5 * (s0 + s1)) * toward);
-            if owner > 0 {
-                tau += medium_kt(owner) * (s1 - s0);
-            }
+        if !(s1 > s0) {
+            continue;
+        }
+        // The owner of the sub-interval: bounded media on finite ones; the global fog on any,
+        // the unbounded last one (beyond every bounded medium) included.
+        var owner = -1;
+        if s1 < INFINITE_LENGTH {
+            owner = owner_at(a + (0.5 * (s0 + s1)) * toward);
+        } else if global_fog && owner_at(a + (s0 + 1.0) * toward) == 0 {
+            owner = 0;
+        }
+        if owner > 0 || (owner == 0 && global_fog) {
+            tau += medium_depth(owner, a, toward, s0, s1);
         }
     }
     return tau;
 }
 
-// σs E p(−t·ω) ∫_{x_a}^{x_b} T_sun(X) T(O, X) dx over part of piece i of the ray, for a
-// directional light (crates/cpu sun.rs): the phase angle is constant along the ray. With no
-// bounded medium T_sun = 1 and the integral is the closed form
-// e^{−τ(O, X(x_a))} (1 − e^{−kt (x_b − x_a)}) / kt; otherwise Gauss–Legendre (16 or 8 nodes) on
-// four panels growing by 4× with the exact optical depth toward the sun at every node (a piece
-// is cut where its slowest channel has decayed by e^{−50}).
-fn inscatter_sun(
+// ∫_a^b ρ e^{−τ(O, X) − τ_sun(X)} dx for a global height fog with nothing else on the sun's paths,
+// in closed form (scatter height::sun_height_closed): along the ray d(τ + τ_sun)/dx = c ρ with
+// c = kt (1 − ω_y / t_up), so with T(a) = e^{−τ(O, X(a)) − τ_sun(X(a))}, the column C(a, b) and
+// ΔE = c C, the integral is T(a) C (1 − e^{−ΔE})/ΔE (T(a)/c for an infinite column, which is
+// then level or descending, c > 0). ln_t_a = ln T(a); computed without overflow for ΔE < 0
+// (T(a) e^{−ΔE} = T(b) ≤ 1).
+fn sun_fog_closed(kt: f32, ln_t_a: f32, column: f32, dir_y: f32, t_up: f32) -> f32 {
+    if !(column > 0.0) || !(t_up > 0.0) {
+        return 0.0;
+    }
+    let c = kt * (1.0 - dir_y / t_up);
+    let de = c * column;
+    if de >= -0.5 {
+        // fog_factor's series covers −0.5 ≤ ΔE < 0.5.
+        return exp(ln_t_a) * column * fog_factor(de);
+    }
+    return column / -de * (exp(ln_t_a - de) - exp(ln_t_a));
+}
+
+// σs E p(−t·ω) ∫_{x_a}^{x_b} T_sun(X) T(O, X) dx over part of piece i of the ray when the global
+// medium is the only one (frame.counts.y ≤ 1), in closed form: homogeneous, T_sun = 1 and the
+// integral is e^{−τ(O, X(x_a))} (1 − e^{−kt (x_b − x_a)}) / kt; a height fog, `sun_fog_closed`
+// with T_sun(X(x_a)) = e^{−kt ρ H / t_up}.
+fn inscatter_sun_closed(
     p: Pieces,
     i: u32,
     x_a: f32,
@@ -552,10 +729,24 @@ fn inscatter_sun(
     // w = (1 + cos α)/2 = |ω − t|²/4 and w̄ = |ω + t|²/4 keep the forward peak precise.
     let ph = phase_w(m.phase, 0.25 * dot(dir - t, dir - t), 0.25 * dot(dir + t, dir + t));
     let kt = m.kt.xyz;
-    // τ(O, X) = tau_piece + kt x.
-    let tau_piece = p.tau_a[i] - kt * p.x_a[i];
     var integral = vec3<f32>(0.0);
-    if frame.counts.y <= 1u {
+    if is_fog(m) {
+        let base = m.sigma_s.w;
+        let scale = m.kt.w;
+        let xa_p = origin + x_a * dir;
+        // τ(O, X(x_a)) + τ_sun(X(x_a)), the column toward the sun ρ H / t_up (a sun at or
+        // below the horizon gives 0 below).
+        let sun_column = exp(min(fog_log_density(base, scale, xa_p) - log(max(-t.y, 1e-30) / scale),
+            FOG_LN_OPAQUE));
+        let tau = p.tau_a[i] + kt * fog_column(base, scale, origin + p.x_a[i] * dir, dir.y,
+            x_a - p.x_a[i]) + kt * sun_column;
+        let column = fog_column(base, scale, xa_p, dir.y, x_b - x_a);
+        for (var c = 0; c < 3; c++) {
+            integral[c] = sun_fog_closed(kt[c], -tau[c], column, dir.y, -t.y);
+        }
+    } else {
+        // τ(O, X) = tau_piece + kt x.
+        let tau_piece = p.tau_a[i] - kt * p.x_a[i];
         let len = x_b - x_a;
         for (var c = 0; c < 3; c++) {
             let k = kt[c];
@@ -570,47 +761,6 @@ fn inscatter_sun(
                 }
             }
             integral[c] = exp(-(tau_piece[c] + k * x_a)) * span;
-        }
-    } else {
-        // Beyond 50 optical depths of the slowest decaying channel the tail weighs below
-        // e^{−50}: cut there (finite and infinite pieces alike).
-        var kmin = INFINITE_LENGTH;
-        for (var c = 0; c < 3; c++) {
-            if kt[c] > 0.0 {
-                kmin = min(kmin, kt[c]);
-            }
-        }
-        if kmin >= INFINITE_LENGTH {
-            return vec3<f32>(0.0);
-        }
-        let b = min(x_b, x_a + 50.0 / kmin);
-        let n = select(16u, 8u, frame.counts.w == 8u);
-        var nodes16 = GL16_NODES;
-        var weights16 = GL16_WEIGHTS;
-        var nodes8 = GL8_NODES;
-        var weights8 = GL8_WEIGHTS;
-        // Four panels growing by 4× (1, 4, 16, 64 / 85 of the piece): short ones where the
-        // faster channels decay, long ones for the slowest.
-        var lo = x_a;
-        var len = (b - x_a) / 85.0;
-        for (var q = 0u; q < 4u; q++) {
-            let mid = lo + 0.5 * len;
-            for (var k = 0u; k < n; k++) {
-                var xk: f32;
-                var wk: f32;
-                if n == 8u {
-                    xk = nodes8[k];
-                    wk = weights8[k];
-                } else {
-                    xk = nodes16[k];
-                    wk = weights16[k];
-                }
-                let x = mid + 0.5 * len * xk;
-                let tau = tau_piece + kt * x + sun_optical_depth(origin + x * dir, -t);
-                integral += (wk * 0.5 * len) * exp(-tau);
-            }
-            lo += len;
-            len *= 4.0;
         }
     }
     return m.sigma_s.xyz * light.intensity.xyz * (ph * integral);

@@ -1,6 +1,6 @@
 //! End-to-end test of `crepuscular accuracy --json --plot`: every evaluator × phase row is
-//! present with the documented fields, the GPU evaluator meets its budget, and the plot is a
-//! PNG of the documented size.
+//! present with the documented fields, the GPU evaluators (homogeneous and height fog) meet
+//! their budget, and the plot is a PNG of the documented size.
 
 use std::process::Command;
 
@@ -39,7 +39,28 @@ fn json_report_has_every_row_and_the_plot_is_written() {
         "hazy",
         "murky",
     ];
-    assert_eq!(rows.len(), methods.len() * phases.len());
+    // Plus the height-fog rows (docs/math.md §12): two evaluators per phase and the sun's.
+    assert_eq!(
+        rows.len(),
+        methods.len() * phases.len() + 2 * phases.len() + 1
+    );
+    for p in phases {
+        for m in ["height-gl16", "height-gl16-f32"] {
+            let row = rows
+                .iter()
+                .find(|r| r["method"] == m && r["phase"] == p)
+                .unwrap_or_else(|| panic!("row {m} {p} missing"));
+            // The target for the GPU's f32 height-fog evaluator, and f64 within it.
+            assert!(row["max"].as_f64().unwrap() <= 3e-3, "{row}");
+            assert!(row["max"].as_f64() >= row["median"].as_f64());
+        }
+    }
+    let sun = rows
+        .iter()
+        .find(|r| r["method"] == "height-sun-gl16")
+        .expect("the sun's height-fog row");
+    // Gauss–Legendre on parts of ≤ 4 depths of a smooth integrand: far below 1e-6.
+    assert!(sun["max"].as_f64().unwrap() <= 1e-6, "{sun}");
     for m in methods {
         for p in phases {
             let row = rows

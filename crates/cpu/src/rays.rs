@@ -53,22 +53,24 @@ impl Triangles {
         self.bvh.any_hit(o, d, tmin, tmax)
     }
 
-    /// The number of triangles facing `light` (the light on their front side: a point light
-    /// or the direction toward a light at infinity) that the ray `o + t·d` crosses with
-    /// 0 < t < tmax (tmax may be ∞).
-    pub fn count_facing(
+    /// The number of triangles that the ray `o + t·d` crosses with 0 < t < tmax (tmax may be
+    /// ∞) and for which `counts(owner, facing)` holds, `facing` telling whether `light` (a point
+    /// light or the direction toward a light at infinity) lies on the triangle's front side.
+    pub fn count_where(
         &self,
         o: DVec3,
         d: DVec3,
         tmax: f64,
         light: impl Into<geometry::LightSource>,
+        counts: impl Fn(u32, bool) -> bool,
     ) -> u32 {
         let light = light.into();
         let mut count = 0;
         self.bvh.all_hits(o, d, 0.0, tmax, |tri, t| {
             if t > 0.0 && t < tmax {
                 let [a, b, c] = self.mesh.corners(tri as usize).map(|p| p.as_dvec3());
-                if (b - a).cross(c - a).dot(light.toward(a)) > 0.0 {
+                let facing = (b - a).cross(c - a).dot(light.toward(a)) > 0.0;
+                if counts(self.owner(tri), facing) {
                     count += 1;
                 }
             }

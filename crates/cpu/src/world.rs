@@ -63,6 +63,18 @@ pub struct SurfaceHit {
     pub material: Material,
 }
 
+/// A shadow caster as the analytic renderer uses it: the caster, whether it is drawn, and for
+/// the lights it contains (`geometry::ShadowSides`), the reversed caster whose front faces are
+/// its back faces.
+pub(crate) struct ShadowCaster {
+    caster: geometry::silhouette::Caster,
+    drawn: bool,
+    /// Its owner tag in [`World::casters`] (the index among the frame's casters).
+    owner: usize,
+    /// [`geometry::silhouette::Caster::reversed`], built when a light needs it.
+    reversed: Option<geometry::silhouette::Caster>,
+}
+
 /// A frame prepared for the CPU renderers.
 pub struct World {
     /// The camera.
@@ -77,9 +89,12 @@ pub struct World {
     pub(crate) materials: Vec<Material>,
     /// Shadow casters shared by every light (objects with `casts_shadow`).
     pub(crate) casters: Option<Triangles>,
-    /// Casters for silhouettes (objects with `casts_shadow` and a valid mesh), with whether
-    /// the object is drawn.
-    pub(crate) shadow_casters: Vec<(geometry::silhouette::Caster, bool)>,
+    /// Casters for silhouettes (objects with `casts_shadow` and a valid mesh).
+    pub(crate) shadow_casters: Vec<ShadowCaster>,
+    /// Per owner tag of [`World::casters`], the sides that count for each light
+    /// (`sides[owner][light]`, [`geometry::ShadowSides`]); `Front` for casters without
+    /// silhouettes.
+    caster_sides: Vec<Vec<geometry::ShadowSides>>,
     /// Things of the frame the CPU renderers do not reproduce, and say so.
     pub notes: Vec<String>,
 }
@@ -119,29 +134,35 @@ impl World {
             .map(|(i, o)| (Arc::clone(&o.mesh), i as u32))
             .collect();
         let mut shadow_casters = Vec::new();
-        for o in frame.objects.iter().filter(|o| o.casts_shadow) {
+        let sources = || frame.lights.iter().map(|l| l.source());
+        let mut caster_sides =
+            vec![vec![geometry::ShadowSides::Front; frame.lights.len()]; casters_owned.len()];
+        for (owner, o) in frame.objects.iter().filter(|o| o.casts_shadow).enumerate() {
             match geometry::silhouette::Caster::new(&o.mesh, glam::Mat4::IDENTITY) {
                 Ok(c) => {
-                    // A light at infinity is inside no caster.
-                    let points = || frame.lights.iter().filter(|l| !l.is_directional());
-                    for l in points().filter(|l| c.encloses(l.position)) {
-                        notes.push(geometry::silhouette::enclosed_light_note(
-                            &l.name,
-                            &o.name,
-                            "analytic renderer",
-                        ));
-                    }
-                    for l in points() {
-                        if let Some(w) = c.surrounds(l.position) {
-                            notes.push(geometry::silhouette::surrounded_light_note(
-                                &l.name,
-                                &o.name,
-                                "analytic renderer",
-                                w,
-                            ));
+                    // A light inside the caster: its back faces bound (part of) its shadow.
+                    let sides: Vec<_> = sources().map(|l| c.shadow_sides(l)).collect();
+                    let mut reversed = None;
+                    if sides.iter().any(|s| s.back()) {
+                        match c.reversed() {
+                            Ok(r) => {
+                                reversed = Some(r);
+                                caster_sides[owner] = sides;
+                            }
+                            Err(e) => notes.push(format!(
+                                "object '{}': its reversed mesh is not usable for silhouettes \
+                                 ({e}); the analytic renderer draws no shadow of it for the \
+                                 lights inside it",
+                                o.name
+                            )),
                         }
                     }
-                    shadow_casters.push((c, o.visible))
+                    shadow_casters.push(ShadowCaster {
+                        caster: c,
+                        drawn: o.visible,
+                        owner,
+                        reversed,
+                    })
                 }
                 Err(e) => notes.push(format!(
                     "object '{}': not usable for silhouettes ({e}); the analytic renderer \
@@ -200,6 +221,7 @@ impl World {
             materials,
             casters,
             shadow_casters,
+            caster_sides,
             notes,
         })
     }
@@ -254,15 +276,13 @@ impl World {
     }
 
     /// The number of shadow volumes containing the point `x` for light `light`: the number of
-    /// light-facing caster triangles crossed by the segment [x, S] (see [`crate::analytic`]);
-    /// for a directional light, by the ray from `x` toward it.
+    /// light-facing caster triangles crossed by the segment [x, S] (see [`crate::analytic`]),
+    /// and of back faces for the casters around the light ([`geometry::ShadowSides`],
+    /// docs/math.md §5a); for a directional light, by the ray from `x` toward it.
     pub fn shadow_count(&self, light: usize, x: DVec3) -> u32 {
         let l = &self.lights[light];
         if let geometry::LightSource::Directional(t) = l.source {
-            return self
-                .casters
-                .as_ref()
-                .map_or(0, |c| c.count_facing(x, -t, f64::INFINITY, l.source));
+            return self.count_crossings(light, x, -t, f64::INFINITY);
         }
         let v = l.position - x;
         let dist = v.length();
@@ -271,13 +291,31 @@ impl World {
         }
         let dir = v / dist;
         let tmax = dist * (1.0 - 1e-9);
-        let count = |tris: &Triangles| tris.count_facing(x, dir, tmax, l.position);
-        self.casters.as_ref().map_or(0, count) + l.cone.as_ref().map_or(0, count)
+        self.count_crossings(light, x, dir, tmax)
+    }
+
+    /// The caster triangles the ray `o + t·d`, 0 < t < tmax, crosses that count for light
+    /// `light`: light-facing ones, and for the casters around the light its back faces
+    /// ([`geometry::ShadowSides`]); plus the spot cone's light-facing ones.
+    fn count_crossings(&self, light: usize, o: DVec3, d: DVec3, tmax: f64) -> u32 {
+        let l = &self.lights[light];
+        let casters = self.casters.as_ref().map_or(0, |tris| {
+            tris.count_where(o, d, tmax, l.source, |owner, facing| {
+                self.caster_sides
+                    .get(owner as usize)
+                    .map_or(facing, |s| s[light].counts(facing))
+            })
+        });
+        let cone = l.cone.as_ref().map_or(0, |tris| {
+            tris.count_where(o, d, tmax, l.source, |_, facing| facing)
+        });
+        casters + cone
     }
 
     /// The shadow count of the points at infinity in direction `dir` (|dir| = 1): a point
-    /// S + t·dir, t → ∞, lies in the shadow volumes of the light-facing caster triangles that
-    /// the ray from S in direction `dir` crosses. This is the count of a view ray that hits
+    /// S + t·dir, t → ∞, lies in the shadow volumes of the caster triangles that count
+    /// ([`World::shadow_count`]) and that the ray from S in direction `dir` crosses (1 for a
+    /// closed caster around the light). This is the count of a view ray that hits
     /// nothing, beyond its last shadow-plane crossing.
     ///
     /// For a directional light it is 0: the ray from a point at infinity toward the light
@@ -288,9 +326,7 @@ impl World {
         if l.source.is_directional() {
             return 0;
         }
-        let count =
-            |tris: &Triangles| tris.count_facing(l.position, dir, f64::INFINITY, l.position);
-        self.casters.as_ref().map_or(0, count) + l.cone.as_ref().map_or(0, count)
+        self.count_crossings(light, l.position, dir, f64::INFINITY)
     }
 
     /// The surface radiance at a hit seen from direction `-dir`: Σ_lights
@@ -449,7 +485,8 @@ pub struct PixelRay {
 impl World {
     /// The flip surfaces of light `light` ([`crate::flips`]): the shadow planes of every
     /// caster's silhouette (`geometry`), plus the light-facing triangles of casters that are not
-    /// drawn (the spot's open cone). Casters whose mesh is not a valid edge-manifold are
+    /// drawn (the spot's open cone); for a caster around the light, those of its reversed
+    /// caster in place of its own or beside them ([`geometry::ShadowSides`]). Casters whose mesh is not a valid edge-manifold are
     /// skipped and reported in [`World::notes`] by [`World::new`].
     pub fn flip_surfaces(&self, light: usize) -> Vec<crate::flips::Flip> {
         use crate::flips::Flip;
@@ -471,8 +508,15 @@ impl World {
                 }
             }
         };
-        for (i, (caster, drawn)) in self.shadow_casters.iter().enumerate() {
-            add(caster, *drawn, i as u32);
+        for (i, c) in self.shadow_casters.iter().enumerate() {
+            let sides = self.caster_sides[c.owner][light];
+            if sides.front() {
+                add(&c.caster, c.drawn, i as u32);
+            }
+            if let (true, Some(reversed)) = (sides.back(), &c.reversed) {
+                // Tagged apart from the forward casters' planes.
+                add(reversed, c.drawn, (self.shadow_casters.len() + i) as u32);
+            }
         }
         if let Some(cone) = &self.lights[light].cone_caster {
             add(cone, false, u32::MAX);

@@ -1,7 +1,7 @@
 //! Configurations the paper's method must get right, each a test against the reference:
 //! shadow in shadow, the camera inside a shadow volume, the camera inside a bounded medium,
-//! and the light inside a bounded medium. Each test first checks that its scene really is the
-//! configuration it names.
+//! the light inside a bounded medium, and the light inside a closed caster and inside an open
+//! one. Each test first checks that its scene really is the configuration it names.
 
 mod common;
 
@@ -178,41 +178,73 @@ translation = [0.0, -0.1, 0.0]
     compare("light-in-medium", &world, &frame.tone_mapping);
 }
 
+/// The sides of `object`'s shadow for `light` (geometry::ShadowSides), from its world mesh.
+fn sides(frame: &scene::Frame, object: &str, light: &str) -> geometry::ShadowSides {
+    let o = frame.objects.iter().find(|o| o.name == object).unwrap();
+    let l = frame.lights.iter().find(|l| l.name == light).unwrap();
+    geometry::silhouette::Caster::new(&o.mesh, glam::Mat4::IDENTITY)
+        .unwrap()
+        .shadow_sides(l.source())
+}
+
+/// A closed box around a lamp (testdata/light-inside-closed-caster.toml): its shadow is
+/// everything outside the box, which no shadow plane bounds (the box has no light-facing face,
+/// so no silhouette); the box's back faces do, counted 1 at infinity. Beside it a pillar outside
+/// the box, in a second lamp's light. Twice: the box drawn (the view rays stop at it) and
+/// invisible (the view rays cross its faces, the fog inside it lit).
 #[test]
-fn a_light_inside_a_closed_caster_is_reported() {
-    // Shadow planes cannot bound the shadow of a closed mesh around the light (everything
-    // outside it): the analytic renderer says it draws none, rather than drawing light
-    // through the shell silently.
-    let (world, _) = world(
-        r#"
-[camera]
-position = [0.0, 1.5, 6.0]
-look_at = [0.0, 1.0, 0.0]
-[[lights]]
-name = "caged"
-position = [0.0, 1.5, 0.0]
-intensity = [50.0, 50.0, 50.0]
-[[objects]]
-name = "shell"
-uv_sphere = { radius = 0.5, segments = 16, rings = 8 }
-translation = [0.0, 1.5, 0.0]
-[[objects]]
-name = "floor"
-box = { size = [10.0, 0.2, 10.0] }
-translation = [0.0, -0.1, 0.0]
-"#,
+fn a_light_inside_a_closed_caster() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../testdata/light-inside-closed-caster.toml"
     );
-    assert!(
-        world
-            .notes
-            .iter()
-            .any(|n| n.contains("'caged' is inside object 'shell'")),
-        "{:?}",
-        world.notes
+    let text = std::fs::read_to_string(path).unwrap();
+    for visible in [true, false] {
+        let text = text.replace("visible = true", &format!("visible = {visible}"));
+        let frame = scene::Scene::from_toml_str(&text, path).unwrap().frame(0.0);
+        let world = World::new(&frame);
+        assert_eq!(sides(&frame, "cage", "caged"), geometry::ShadowSides::Back);
+        assert_eq!(sides(&frame, "cage", "lamp"), geometry::ShadowSides::Front);
+        assert_eq!(
+            sides(&frame, "pillar", "caged"),
+            geometry::ShadowSides::Front
+        );
+        assert!(world.notes.is_empty(), "{:?}", world.notes);
+        // Everything outside the cage is dark to the caged lamp (the first light), inside it
+        // is lit.
+        assert!(world.shadow_count(0, world.camera.position()) >= 1);
+        assert_eq!(world.shadow_count(0, glam::DVec3::new(-1.0, 1.2, 0.0)), 0);
+        let name = if visible {
+            "caged-light-drawn"
+        } else {
+            "caged-light-invisible"
+        };
+        compare(name, &world, &frame.tone_mapping);
+    }
+}
+
+/// The open Utah teapot around a lamp in its body (testdata/light-inside-open-caster.toml):
+/// light leaves through the gap between lid and rim, and the body's walls, which face away from
+/// the lamp, shadow the rest. Both sides' shadow volumes are counted
+/// (geometry::ShadowSides::Both).
+#[test]
+fn a_light_inside_an_open_caster() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../testdata/light-inside-open-caster.toml"
     );
-    assert!(
-        !world.notes.iter().any(|n| n.contains("floor")),
-        "{:?}",
-        world.notes
+    let frame = scene::Scene::from_toml_str(&std::fs::read_to_string(path).unwrap(), path)
+        .unwrap()
+        .frame(0.0);
+    let world = World::new(&frame);
+    assert_eq!(
+        sides(&frame, "teapot", "inside"),
+        geometry::ShadowSides::Both
     );
+    assert_eq!(
+        sides(&frame, "teapot", "lamp"),
+        geometry::ShadowSides::Front
+    );
+    assert!(world.notes.is_empty(), "{:?}", world.notes);
+    compare("open-teapot-light-inside", &world, &frame.tone_mapping);
 }

@@ -52,5 +52,7 @@ pub use shadow::{
     Crossing, MeshedPlane, ShadowPlane, plane_crossings, shadow_caps, shadow_planes,
     sort_back_to_front,
 };
-pub use silhouette::{Caster, Silhouette, SilhouetteCache, SilhouetteEdge, SilhouetteLoop};
+pub use silhouette::{
+    Caster, ShadowSides, Silhouette, SilhouetteCache, SilhouetteEdge, SilhouetteLoop,
+};
 pub use topology::{Component, Edge, EdgeKind, NO_TWIN, Topology, TopologyError};

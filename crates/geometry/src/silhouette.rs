@@ -34,6 +34,13 @@
 //! surfaces so the light sees their front (e.g. [`crate::primitives::cone_open`] faces inward
 //! for a light inside it).
 //!
+//! **A light inside a caster** ([`ShadowSides`], [`Caster::shadow_sides`]). A closed caster
+//! around the light has no light-facing triangle, so no silhouette: its shadow, everything
+//! outside it, is the shadow volume of its back faces, the light-facing triangles of the
+//! [`Caster::reversed`] caster, whose count is 1 at infinity. An open caster that surrounds the
+//! light (the open teapot around a lamp) casts both volumes, their counts summed. The renderers
+//! use the reversed caster in place of the caster, or beside it.
+//!
 //! **Cache.** [`SilhouetteCache`] keeps one silhouette per caster id and recomputes it only when
 //! the caster's [`Caster::version`] changed (it moved or was rebuilt) or the light moved (any
 //! change of its position's bits), as in the paper's §5.1 step 1.
@@ -114,24 +121,55 @@ impl Silhouette {
     }
 }
 
-/// The note a renderer gives for a light inside a closed caster that faces away from it
-/// ([`Caster::encloses`]), which shadow planes cannot shadow.
-pub fn enclosed_light_note(light: &str, object: &str, renderer: &str) -> String {
-    format!(
-        "light '{light}' is inside object '{object}', whose faces all point away from it: the \
-         {renderer} draws no shadow of '{object}' for it (the reference renderer does: \
-         everything outside '{object}' is dark to that light)"
-    )
+/// Which triangles of a caster bound its shadow for one light ([`Caster::shadow_sides`]).
+///
+/// A point X is in a caster's shadow when the segment from X to the light crosses the caster's
+/// surface. With the light-facing triangles F and the others B, let c_F(X) and c_B(X) count
+/// the crossings of each kind; the shadow is c_F + c_B > 0. Each count is a shadow volume of
+/// its own: the union of the frusta behind its triangles, bounded by the shadow planes of its
+/// silhouette edges, which are the same F|B edges for both (with the same shadowed side) plus
+/// each set's own boundary edges, and by its triangles as caps. The volume of B is the
+/// volume of F of the caster with its winding reversed ([`Caster::reversed`]). For a closed
+/// outward mesh the winding numbers w satisfy w(S) − w(X) = c_B − c_F, so
+/// * with the light outside (w(S) = 0), c_B = c_F + w(X): c_F alone is exact ([`Front`]);
+/// * with the light inside (w(S) = 1), c_B = c_F + 1 outside the mesh: c_B alone is exact
+///   ([`Back`]); it is 1 at infinity, where c_F is 0, so c_F draws no shadow at all.
+///
+/// For an open mesh neither count alone is exact; one that surrounds the light needs both
+/// ([`Both`]).
+///
+/// [`Front`]: ShadowSides::Front
+/// [`Back`]: ShadowSides::Back
+/// [`Both`]: ShadowSides::Both
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ShadowSides {
+    /// The light-facing triangles (the paper's case): the light is outside a closed caster,
+    /// or an open one does not surround it.
+    #[default]
+    Front,
+    /// The triangles facing away from the light: a closed caster around it. Its shadow is
+    /// everything outside the caster.
+    Back,
+    /// Both sets, each with its own shadow volume, the counts summed: an open caster that
+    /// mostly surrounds the light (a lamp inside the open teapot).
+    Both,
 }
 
-/// The note a renderer gives for a light that an open caster mostly surrounds
-/// ([`Caster::surrounds`]), with the caster's winding number around it.
-pub fn surrounded_light_note(light: &str, object: &str, renderer: &str, winding: f64) -> String {
-    format!(
-        "light '{light}' is inside the open object '{object}' (winding number {winding:.2}): the \
-         {renderer} draws its shadow only as far as planes from the openings' rims bound it, and \
-         light leaks where the reference renderer is dark"
-    )
+impl ShadowSides {
+    /// Whether the light-facing triangles' shadow volume is counted.
+    pub fn front(self) -> bool {
+        matches!(self, ShadowSides::Front | ShadowSides::Both)
+    }
+
+    /// Whether the shadow volume of the triangles facing away is counted.
+    pub fn back(self) -> bool {
+        matches!(self, ShadowSides::Back | ShadowSides::Both)
+    }
+
+    /// Whether a crossed triangle that does (`facing`) or does not face the light counts.
+    pub fn counts(self, facing: bool) -> bool {
+        if facing { self.front() } else { self.back() }
+    }
 }
 
 impl Caster {
@@ -262,6 +300,46 @@ impl Caster {
         }
         let w = self.winding_number(light);
         (w.abs() > 0.5).then_some(w)
+    }
+
+    /// Which of its triangles bound this caster's shadow for `light` ([`ShadowSides`]):
+    /// [`ShadowSides::Back`] for a closed caster around a point light (winding number above
+    /// one half), [`ShadowSides::Both`] for an open one that mostly surrounds it
+    /// ([`Caster::surrounds`]), otherwise [`ShadowSides::Front`], always for a directional
+    /// light. O(triangles) for a point light inside the caster's bounds, O(1) otherwise.
+    pub fn shadow_sides(&self, light: impl Into<LightSource>) -> ShadowSides {
+        let LightSource::Point(s) = light.into() else {
+            return ShadowSides::Front;
+        };
+        let b = self.world.bounds();
+        let inside = (0..3).all(|k| s[k] >= f64::from(b.min[k]) && s[k] <= f64::from(b.max[k]));
+        if !inside || self.planes.is_empty() {
+            return ShadowSides::Front;
+        }
+        let w = self.winding_number(s);
+        match (self.closed, w) {
+            (true, w) if w > 0.5 => ShadowSides::Back,
+            (false, w) if w.abs() > 0.5 => ShadowSides::Both,
+            _ => ShadowSides::Front,
+        }
+    }
+
+    /// The same caster with every triangle's winding reversed (its front and back sides
+    /// swapped), at the same placement: the triangles facing away from a light face it in the
+    /// reversed caster, so its silhouettes, shadow planes, caps and
+    /// [`Caster::shadow_count`] are those of the shadow volume of the back faces
+    /// ([`ShadowSides`]).
+    pub fn reversed(&self) -> Result<Caster, TopologyError> {
+        let mesh = Mesh {
+            positions: self.object.positions.clone(),
+            triangles: self
+                .object
+                .triangles
+                .iter()
+                .map(|&[a, b, c]| [a, c, b])
+                .collect(),
+        };
+        Caster::new(&mesh, self.world_from_object)
     }
 
     /// True when the mesh has no boundary edge.

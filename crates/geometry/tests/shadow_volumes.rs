@@ -439,7 +439,7 @@ fn overlapping_volumes_of_several_casters_and_the_view_ray_walk() {
 }
 
 /// Issue 12: a light inside the open teapot was drawn lit by the CPU and GPU renderers while
-/// the reference is dark, with no note. `Caster::surrounds` finds it (the renderers note it):
+/// the reference is dark, with no note. `Caster::surrounds` finds it:
 /// the teapot's winding number around a point in its body is near 1, outside near 0; closed
 /// casters are left to `encloses`.
 #[test]
@@ -567,8 +567,8 @@ fn open_cone_makes_a_spot_light() {
 }
 
 /// A light inside a closed, outward-facing mesh sees no triangle's front: no silhouette, caps
-/// or planes, so shadow volumes cannot shadow it, and the renderers say so
-/// (`Caster::encloses`). Outside the mesh, or with an open mesh, the test is false.
+/// or planes, so its front-face shadow volume is empty (`Caster::encloses`; the renderers use
+/// the back faces' instead, next test). Outside the mesh, or with an open mesh, the test is false.
 #[test]
 fn a_closed_caster_encloses_only_lights_inside_it() {
     let sphere = primitives::uv_sphere(1.0, 16, 8).unwrap();
@@ -587,6 +587,72 @@ fn a_closed_caster_encloses_only_lights_inside_it() {
     assert!(
         !open.encloses(DVec3::new(0.0, 0.0, 0.5)),
         "an open mesh encloses nothing"
+    );
+}
+
+/// A light inside a caster (docs/math.md §5a): `shadow_sides` says which triangles bound the
+/// shadow, and the reversed caster's volume is the back faces': for a light inside a closed
+/// sphere, the sphere's own count is 0 everywhere outside while the reversed one's is 1, exactly
+/// the number of crossings, and its silhouette is empty too (every reversed face faces the
+/// light: the cap is the whole mesh). The open teapot around a lamp counts both sides.
+#[test]
+fn a_light_inside_a_caster_is_shadowed_by_its_back_faces() {
+    use geometry::ShadowSides;
+    let sphere = primitives::uv_sphere(1.0, 16, 8).unwrap();
+    let m = Mat4::from_translation(Vec3::new(2.0, 0.0, 0.0));
+    let caster = Caster::new(&sphere, m).unwrap();
+    let reversed = caster.reversed().unwrap();
+    let centre = DVec3::new(2.0, 0.1, -0.2);
+    assert_eq!(caster.shadow_sides(centre), ShadowSides::Back);
+    assert_eq!(caster.shadow_sides(DVec3::ZERO), ShadowSides::Front);
+    assert_eq!(
+        caster.shadow_sides(DVec3::new(2.0, 1.05, 0.0)),
+        ShadowSides::Front
+    );
+    assert_eq!(
+        caster.shadow_sides(geometry::LightSource::Directional(DVec3::NEG_Y)),
+        ShadowSides::Front
+    );
+    let facing = caster.silhouette(centre).facing;
+    let reversed_facing = reversed.silhouette(centre).facing;
+    assert!(facing.iter().all(|f| !f));
+    assert!(reversed_facing.iter().all(|&f| f));
+    assert!(reversed.silhouette(centre).edges.is_empty());
+    for x in [
+        // Off the sphere's symmetry planes: a segment along an edge line may count twice.
+        DVec3::new(-3.0, 0.5, 1.0),
+        DVec3::new(2.3, 5.0, 0.4),
+        DVec3::new(4.0, -1.0, 3.0),
+    ] {
+        assert_eq!(caster.shadow_count(x, centre), 0, "{x}");
+        assert_eq!(reversed.shadow_count(x, centre), 1, "{x}");
+    }
+    assert_eq!(
+        reversed.shadow_count(centre + DVec3::new(0.3, 0.2, 0.1), centre),
+        0
+    );
+    // Both casters draw the same triangles (reversed), at bit-identical positions.
+    assert_eq!(
+        caster.world_mesh().positions,
+        reversed.world_mesh().positions
+    );
+    for (a, b) in caster
+        .world_mesh()
+        .triangles
+        .iter()
+        .zip(&reversed.world_mesh().triangles)
+    {
+        assert_eq!([a[0], a[2], a[1]], *b);
+    }
+
+    let mesh = normalized(&asset("teapot-open.obj"));
+    let teapot = Caster::new(&mesh, Mat4::IDENTITY).unwrap();
+    let b = teapot.bounds();
+    let body = (b.min + b.max).as_dvec3() * 0.5;
+    assert_eq!(teapot.shadow_sides(body), ShadowSides::Both);
+    assert_eq!(
+        teapot.shadow_sides(body + DVec3::new(0.0, 10.0, 0.0)),
+        ShadowSides::Front
     );
 }
 

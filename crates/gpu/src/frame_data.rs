@@ -25,7 +25,7 @@
 use std::collections::HashMap;
 use std::time::Instant;
 
-use geometry::silhouette::{Caster, SilhouetteCache};
+use geometry::silhouette::{Caster, ShadowSides, SilhouetteCache};
 use geometry::{shadow_caps, shadow_planes};
 use glam::DVec3;
 use scene::{Frame, ObjectId};
@@ -244,6 +244,9 @@ pub struct CpuStageTimes {
 /// object moves).
 struct CachedCaster {
     caster: Caster,
+    /// Its reversed twin ([`Caster::reversed`]), built the first time a light inside the
+    /// caster needs it, and re-placed with it.
+    reversed: Option<Caster>,
     /// The object-space mesh it was built from (another scene may reuse the object id).
     mesh: std::sync::Arc<geometry::Mesh>,
     version: u64,
@@ -256,6 +259,8 @@ pub struct GeometryCache {
     casters: HashMap<ObjectId, CachedCaster>,
     cones: HashMap<usize, (u64, Caster, std::sync::Arc<geometry::Mesh>)>,
     silhouettes: SilhouetteCache,
+    /// Per silhouette id, the caster version and light bits a [`ShadowSides`] was found for.
+    sides: HashMap<u64, (u64, [u64; 4], ShadowSides)>,
     /// The vertex arrays of the last frame, cleared and refilled by the next one so that a
     /// frame allocates (and faults in) no new memory once the sizes have settled.
     spare_lights: Vec<LightGeometry>,
@@ -477,43 +482,33 @@ impl FrameGeometry {
         for (li, light) in frame.lights.iter().enumerate() {
             let mut per = Vec::new();
             for (key, drawn) in cache.caster_keys(li) {
-                let Some(caster) = lookup_caster(&cache.casters, &cache.cones, li, key) else {
-                    continue;
+                // Which sides bound the caster's shadow (geometry::ShadowSides): a light inside
+                // a caster needs its reversed twin. The spot's own cone surrounds its light by
+                // design and faces it.
+                let sides = if key == CONE_KEY {
+                    ShadowSides::Front
+                } else {
+                    cache.shadow_sides(li, key, light.source())
                 };
-                let sil = cache
-                    .silhouettes
-                    .get(silhouette_id(li, key), caster, light.source());
-                let point = !light.is_directional();
-                // No silhouette edge: check (rarely) for a light the caster encloses.
-                if point && sil.edges.is_empty() && caster.encloses(light.position) {
-                    let object = frame.objects.iter().find(|o| u64::from(o.id.0) == key);
-                    let note = geometry::silhouette::enclosed_light_note(
-                        &light.name,
-                        object.map_or("?", |o| &o.name),
-                        "GPU renderer",
-                    );
-                    if !cache.notes.contains(&note) {
-                        cache.notes.push(note);
+                let back = sides.back() && cache.ensure_reversed(key, frame);
+                for reversed in [false, true] {
+                    if !(if reversed { back } else { sides.front() }) {
+                        continue;
                     }
+                    let Some(caster) =
+                        lookup_caster(&cache.casters, &cache.cones, li, key, reversed)
+                    else {
+                        continue;
+                    };
+                    cache
+                        .silhouettes
+                        .get(silhouette_id(li, key, reversed), caster, light.source());
+                    per.push(CasterRef {
+                        key,
+                        drawn,
+                        reversed,
+                    });
                 }
-                // An open object (not a spot's own cone, which surrounds its light by design)
-                // that mostly surrounds the light.
-                if point
-                    && !caster.is_closed()
-                    && let Some(object) = frame.objects.iter().find(|o| u64::from(o.id.0) == key)
-                    && let Some(w) = caster.surrounds(light.position)
-                {
-                    let note = geometry::silhouette::surrounded_light_note(
-                        &light.name,
-                        &object.name,
-                        "GPU renderer",
-                        w,
-                    );
-                    if !cache.notes.contains(&note) {
-                        cache.notes.push(note);
-                    }
-                }
-                per.push((key, drawn));
             }
             silhouettes.push(per);
         }
@@ -538,13 +533,18 @@ impl FrameGeometry {
             // Paper mode: (order key, first vertex, vertex count) of each surface in `g.flips`,
             // which is gathered into `g.paper` in that order at the end.
             let mut paper_items: Vec<(f64, u32, u32)> = Vec::new();
-            for &(key, drawn) in &silhouettes[li] {
-                let Some(caster) = cache.caster_by_key(li, key) else {
+            for &CasterRef {
+                key,
+                drawn,
+                reversed,
+            } in &silhouettes[li]
+            {
+                let Some(caster) = cache.caster_by_key(li, key, reversed) else {
                     continue;
                 };
                 let sil = cache
                     .silhouettes
-                    .cached(silhouette_id(li, key))
+                    .cached(silhouette_id(li, key, reversed))
                     .expect("stage 1 computed it");
                 planes.clear();
                 shadow_planes(caster, sil, key as u32, &mut planes);
@@ -703,9 +703,21 @@ impl FrameGeometry {
     }
 }
 
-/// The silhouette cache's id of caster `key` seen from light `li`.
-fn silhouette_id(li: usize, key: u64) -> u64 {
-    ((li as u64) << 32) | key
+/// The silhouette cache's id of caster `key` (or its reversed twin) seen from light `li`.
+fn silhouette_id(li: usize, key: u64, reversed: bool) -> u64 {
+    ((li as u64) << 33) | (u64::from(reversed) << 32) | key
+}
+
+/// The caster key of a light's spot cone (object ids are the other u32 values).
+const CONE_KEY: u64 = u32::MAX as u64;
+
+/// One caster of one light in stages 1–2: its key, whether it is drawn, and whether it is the
+/// reversed twin (the shadow volume of the back faces, geometry::ShadowSides).
+#[derive(Clone, Copy, Debug)]
+struct CasterRef {
+    key: u64,
+    drawn: bool,
+    reversed: bool,
 }
 
 /// The paper's order key cos(S→O, S→M) for a point M (§5.1.4).
@@ -721,17 +733,26 @@ fn order_key(light: impl Into<geometry::LightSource>, o: DVec3, m: DVec3) -> f64
     }
 }
 
-/// The caster of light `li` with key `key` (an object id, or `u32::MAX` for the spot cone).
+/// The caster of light `li` with key `key` (an object id, or [`CONE_KEY`] for the spot cone),
+/// or its reversed twin (objects only, once built).
 fn lookup_caster<'a>(
     casters: &'a HashMap<ObjectId, CachedCaster>,
     cones: &'a HashMap<usize, (u64, Caster, std::sync::Arc<geometry::Mesh>)>,
     li: usize,
     key: u64,
+    reversed: bool,
 ) -> Option<&'a Caster> {
-    if key == u64::from(u32::MAX) {
-        return cones.get(&li).map(|(_, c, _)| c);
+    if key == CONE_KEY {
+        return (!reversed)
+            .then(|| cones.get(&li).map(|(_, c, _)| c))
+            .flatten();
     }
-    casters.get(&ObjectId(key as u32)).map(|c| &c.caster)
+    let c = casters.get(&ObjectId(key as u32))?;
+    if reversed {
+        c.reversed.as_ref()
+    } else {
+        Some(&c.caster)
+    }
 }
 
 impl LightGeometry {
@@ -772,6 +793,9 @@ impl GeometryCache {
                 Some(c) => {
                     c.caster
                         .set_world_from_object(obj.world_from_object.as_mat4());
+                    if let Some(r) = &mut c.reversed {
+                        r.set_world_from_object(obj.world_from_object.as_mat4());
+                    }
                     c.version = obj.version;
                     c.drawn = obj.visible;
                 }
@@ -781,6 +805,7 @@ impl GeometryCache {
                             obj.id,
                             CachedCaster {
                                 caster,
+                                reversed: None,
                                 mesh: std::sync::Arc::clone(&obj.object_mesh),
                                 version: obj.version,
                                 drawn: obj.visible,
@@ -853,13 +878,65 @@ impl GeometryCache {
             .collect();
         out.sort_by_key(|(k, _)| *k);
         if self.cones.contains_key(&li) {
-            out.push((u64::from(u32::MAX), false));
+            out.push((CONE_KEY, false));
         }
         out
     }
 
-    fn caster_by_key(&self, li: usize, key: u64) -> Option<&Caster> {
-        lookup_caster(&self.casters, &self.cones, li, key)
+    fn caster_by_key(&self, li: usize, key: u64, reversed: bool) -> Option<&Caster> {
+        lookup_caster(&self.casters, &self.cones, li, key, reversed)
+    }
+
+    /// [`Caster::shadow_sides`] of object caster `key` for light `li` at `source`, kept until
+    /// the caster or the light moves (it is O(triangles) for a light inside the caster's
+    /// bounds).
+    fn shadow_sides(&mut self, li: usize, key: u64, source: geometry::LightSource) -> ShadowSides {
+        let Some(c) = self.casters.get(&ObjectId(key as u32)) else {
+            return ShadowSides::Front;
+        };
+        let id = silhouette_id(li, key, false);
+        let (version, bits) = (c.caster.version(), source.bits());
+        if let Some(&(v, b, sides)) = self.sides.get(&id)
+            && v == version
+            && b == bits
+        {
+            return sides;
+        }
+        let sides = c.caster.shadow_sides(source);
+        self.sides.insert(id, (version, bits, sides));
+        sides
+    }
+
+    /// Builds the reversed twin of object caster `key` if it is not there yet; false (with a
+    /// note) when it cannot be built.
+    fn ensure_reversed(&mut self, key: u64, frame: &Frame) -> bool {
+        let Some(c) = self.casters.get_mut(&ObjectId(key as u32)) else {
+            return false;
+        };
+        if c.reversed.is_some() {
+            return true;
+        }
+        match c.caster.reversed() {
+            Ok(r) => {
+                c.reversed = Some(r);
+                true
+            }
+            Err(e) => {
+                let name = frame
+                    .objects
+                    .iter()
+                    .find(|o| u64::from(o.id.0) == key)
+                    .map_or("?", |o| o.name.as_str());
+                let note = format!(
+                    "object '{name}': its reversed mesh is not usable as a shadow caster ({e}); \
+                     the GPU renderer draws no shadow of it for the lights inside it"
+                );
+                if !self.notes.contains(&note) {
+                    self.notes.push(note);
+                }
+                false
+            }
+        }
     }
 
     /// The triangles to draw for an object: a caster's own world mesh (so that its front caps

@@ -5,7 +5,10 @@
 //! * a light inside a bounded medium;
 //! * overlapping shadow volumes from two casters and two lights (shadow in shadow, per light);
 //! * an open mesh (the Utah teapot, 96 boundary edges) as a caster (ignored: a known bug of
-//!   both GPU modes under its open base, see the test).
+//!   both GPU modes under its open base, see the test);
+//! * a light inside a closed caster (drawn, and invisible) and inside the open teapot
+//!   (`testdata/light-inside-*.toml`), where the casters' back faces bound the shadow
+//!   (geometry::ShadowSides); the paper mode is reported, not held.
 //!
 //! The compute mode's walks must also all be consistent (none going below 0) and within its
 //! 64 crossings per pixel.
@@ -290,4 +293,54 @@ material = {{ diffuse = [0.7, 0.6, 0.5] }}
         &frame,
         &[ShadowMode::Exact, ShadowMode::Compute],
     );
+}
+
+/// A testdata scene, with `edit` applied to its text.
+fn testdata_frame(file: &str, edit: impl Fn(String) -> String) -> scene::Frame {
+    let path = format!("{}/../../testdata/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = edit(std::fs::read_to_string(&path).expect("testdata scene"));
+    scene::Scene::from_toml_str(&text, &path)
+        .expect("scene parses")
+        .frame(0.0)
+}
+
+/// Renders `frame` in the paper mode and reports its relative RMSE against the CPU renderer
+/// (the paper's stencil rule is not held to the light-inside cases).
+fn report_paper(name: &str, frame: &scene::Frame) {
+    let Some(context) = gpu::test_context() else {
+        return;
+    };
+    let expected = common::cpu_image(frame, W, H);
+    let mut renderer = Renderer::new(&context);
+    let options = RenderOptions {
+        shadow_mode: ShadowMode::Paper,
+        ..RenderOptions::default()
+    };
+    let (actual, _) = common::gpu_image(&context, &mut renderer, frame, W, H, &options);
+    let label = format!("{name}-paper");
+    let e = common::relative_rmse(&label, &actual, &expected, 0.01);
+    eprintln!("{label}: relative RMSE {e:.5} (reported, not held)");
+}
+
+#[test]
+fn a_light_inside_a_closed_caster() {
+    for visible in [true, false] {
+        let frame = testdata_frame("light-inside-closed-caster.toml", |t| {
+            t.replace("visible = true", &format!("visible = {visible}"))
+        });
+        let name = if visible {
+            "caged-light-drawn"
+        } else {
+            "caged-light-invisible"
+        };
+        check(name, &frame);
+        report_paper(name, &frame);
+    }
+}
+
+#[test]
+fn a_light_inside_an_open_caster() {
+    let frame = testdata_frame("light-inside-open-caster.toml", |t| t);
+    check("open-teapot-light-inside", &frame);
+    report_paper("open-teapot-light-inside", &frame);
 }

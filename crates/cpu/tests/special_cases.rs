@@ -241,10 +241,8 @@ fn a_light_inside_an_open_caster() {
         sides(&frame, "teapot", "inside"),
         geometry::ShadowSides::Both
     );
-    assert_eq!(
-        sides(&frame, "teapot", "lamp"),
-        geometry::ShadowSides::Front
-    );
+    // An open caster counts both sides for every light.
+    assert_eq!(sides(&frame, "teapot", "lamp"), geometry::ShadowSides::Both);
     assert!(world.notes.is_empty(), "{:?}", world.notes);
     compare("open-teapot-light-inside", &world, &frame.tone_mapping);
 }

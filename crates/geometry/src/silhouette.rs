@@ -30,16 +30,15 @@
 //! outside it) this is exact, since any segment that crosses the surface crosses a light-facing
 //! triangle. For an open mesh it is exact where the light sees the front side of the surface;
 //! where the light sees only the back side of an open surface (looking into a teapot through
-//! its opening, or at the inside of a one-sided sheet), that part casts no shadow. Orient open
-//! surfaces so the light sees their front (e.g. [`crate::primitives::cone_open`] faces inward
-//! for a light inside it).
+//! its opening, or at the inside of a one-sided sheet), that volume misses the shadow, which
+//! the volume of the back faces holds (next paragraph).
 //!
-//! **A light inside a caster** ([`ShadowSides`], [`Caster::shadow_sides`]). A closed caster
-//! around the light has no light-facing triangle, so no silhouette: its shadow, everything
-//! outside it, is the shadow volume of its back faces, the light-facing triangles of the
-//! [`Caster::reversed`] caster, whose count is 1 at infinity. An open caster that surrounds the
-//! light (the open teapot around a lamp) casts both volumes, their counts summed. The renderers
-//! use the reversed caster in place of the caster, or beside it.
+//! **Both sides** ([`ShadowSides`], [`Caster::shadow_sides`]). The shadow volume of the back
+//! faces is the front-face volume of the [`Caster::reversed`] caster. An open caster casts both
+//! volumes, their counts summed, which is exact for any light. A closed caster around the light
+//! has no light-facing triangle, so no silhouette: its shadow, everything outside it, is the
+//! back faces' volume alone, whose count is 1 at infinity. The renderers use the reversed
+//! caster in place of the caster, or beside it.
 //!
 //! **Cache.** [`SilhouetteCache`] keeps one silhouette per caster id and recomputes it only when
 //! the caster's [`Caster::version`] changed (it moved or was rebuilt) or the light moved (any
@@ -135,23 +134,21 @@ impl Silhouette {
 /// * with the light inside (w(S) = 1), c_B = c_F + 1 outside the mesh: c_B alone is exact
 ///   ([`Back`]); it is 1 at infinity, where c_F is 0, so c_F draws no shadow at all.
 ///
-/// For an open mesh neither count alone is exact; one that surrounds the light needs both
-/// ([`Both`]).
+/// For an open mesh neither count alone is exact in general: it needs both ([`Both`]).
 ///
 /// [`Front`]: ShadowSides::Front
 /// [`Back`]: ShadowSides::Back
 /// [`Both`]: ShadowSides::Both
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ShadowSides {
-    /// The light-facing triangles (the paper's case): the light is outside a closed caster,
-    /// or an open one does not surround it.
+    /// The light-facing triangles (the paper's case): the light is outside a closed caster.
     #[default]
     Front,
     /// The triangles facing away from the light: a closed caster around it. Its shadow is
     /// everything outside the caster.
     Back,
-    /// Both sets, each with its own shadow volume, the counts summed: an open caster that
-    /// mostly surrounds the light (a lamp inside the open teapot).
+    /// Both sets, each with its own shadow volume, the counts summed: an open caster (the
+    /// open teapot, a one-sided sheet), for any light.
     Both,
 }
 
@@ -303,24 +300,24 @@ impl Caster {
     }
 
     /// Which of its triangles bound this caster's shadow for `light` ([`ShadowSides`]):
+    /// [`ShadowSides::Both`] for an open caster, whatever the light (a segment may cross only
+    /// back faces: through an opening, or a one-sided sheet lit from behind);
     /// [`ShadowSides::Back`] for a closed caster around a point light (winding number above
-    /// one half), [`ShadowSides::Both`] for an open one that mostly surrounds it
-    /// ([`Caster::surrounds`]), otherwise [`ShadowSides::Front`], always for a directional
-    /// light. O(triangles) for a point light inside the caster's bounds, O(1) otherwise.
+    /// one half); otherwise [`ShadowSides::Front`]. O(triangles) for a point light inside a
+    /// closed caster's bounds, O(1) otherwise.
     pub fn shadow_sides(&self, light: impl Into<LightSource>) -> ShadowSides {
+        if !self.closed {
+            return ShadowSides::Both;
+        }
         let LightSource::Point(s) = light.into() else {
             return ShadowSides::Front;
         };
         let b = self.world.bounds();
         let inside = (0..3).all(|k| s[k] >= f64::from(b.min[k]) && s[k] <= f64::from(b.max[k]));
-        if !inside || self.planes.is_empty() {
-            return ShadowSides::Front;
-        }
-        let w = self.winding_number(s);
-        match (self.closed, w) {
-            (true, w) if w > 0.5 => ShadowSides::Back,
-            (false, w) if w.abs() > 0.5 => ShadowSides::Both,
-            _ => ShadowSides::Front,
+        if inside && !self.planes.is_empty() && self.winding_number(s) > 0.5 {
+            ShadowSides::Back
+        } else {
+            ShadowSides::Front
         }
     }
 

@@ -645,6 +645,7 @@ fn a_light_inside_a_caster_is_shadowed_by_its_back_faces() {
         assert_eq!([a[0], a[2], a[1]], *b);
     }
 
+    // An open caster counts both sides for every light: inside it, above it, the sun.
     let mesh = normalized(&asset("teapot-open.obj"));
     let teapot = Caster::new(&mesh, Mat4::IDENTITY).unwrap();
     let b = teapot.bounds();
@@ -652,7 +653,11 @@ fn a_light_inside_a_caster_is_shadowed_by_its_back_faces() {
     assert_eq!(teapot.shadow_sides(body), ShadowSides::Both);
     assert_eq!(
         teapot.shadow_sides(body + DVec3::new(0.0, 10.0, 0.0)),
-        ShadowSides::Front
+        ShadowSides::Both
+    );
+    assert_eq!(
+        teapot.shadow_sides(geometry::LightSource::Directional(DVec3::NEG_Y)),
+        ShadowSides::Both
     );
 }
 

@@ -4,8 +4,8 @@
 //! * the camera inside a bounded medium (a fog box around it, clear air outside);
 //! * a light inside a bounded medium;
 //! * overlapping shadow volumes from two casters and two lights (shadow in shadow, per light);
-//! * an open mesh (the Utah teapot, 96 boundary edges) as a caster (ignored: a known bug of
-//!   both GPU modes under its open base, see the test);
+//! * an open mesh (the Utah teapot, 96 boundary edges) as a caster, whose back faces the
+//!   light sees through an opening;
 //! * a light inside a closed caster (drawn, and invisible) and inside the open teapot
 //!   (`testdata/light-inside-*.toml`), where the casters' back faces bound the shadow
 //!   (geometry::ShadowSides); the paper mode is reported, not held.
@@ -243,8 +243,6 @@ translation = [0.4, 1.9, 0.3]
 }
 
 #[test]
-#[ignore = "known bug: both GPU modes draw a lit ring under the open teapot's base (relative \
-            RMSE 3.7e-2 against the CPU renderer, which the reference confirms to 7e-4)"]
 fn an_open_mesh_casts_its_shadow() {
     // The Utah teapot as distributed: 96 boundary edges (lid and spout openings), so its
     // silhouettes include boundary edges and its shadow volume is bounded as
@@ -280,14 +278,11 @@ material = {{ diffuse = [0.7, 0.6, 0.5] }}
         ),
     );
     assert!(frame.objects.iter().any(|o| o.name == "teapot"));
-    // Both GPU modes draw a lit ring inside the teapot's floor shadow, under the rim of its
-    // open base, with the same relative RMSE (3.66e-2) in the exact mode (stencil volumes) and
-    // the compute mode (plane walk from the camera's count): the shared stage-2 data, not a
-    // mode, differ from the CPU renderer's, whose image the reference renderer confirms
-    // (7.2e-4 at 256 spp, `reference` on this scene at 192x144). With the teapot unscaled on
-    // the floor the difference falls to 9.3e-3, so the caster built from the object mesh and
-    // its f32 placement (the GPU's) against the world mesh (the CPU's) is the first suspect.
-    // Ignored until that is found; run it with `--ignored`.
+    // The floor under the teapot sees the lamp, through the gap between lid and rim, across the
+    // base's inside only: a back face. With the light-facing triangles' volume alone both GPU
+    // modes drew a lit ring there (relative RMSE 3.66e-2; the CPU renderer, whose surface
+    // shadows are shadow rays, was right and the reference confirms it to 7.2e-4); the back
+    // faces' volume (geometry::ShadowSides::Both) shadows it.
     check_modes(
         "open-teapot",
         &frame,

@@ -49,8 +49,8 @@ pub use load::{
 pub use mesh::{Aabb, MAX_COORDINATE, MAX_WORLD_COORDINATE, MIN_LENGTH, Mesh, MeshDataError};
 pub use primitives::PrimitiveError;
 pub use shadow::{
-    Crossing, MeshedPlane, ShadowPlane, plane_crossings, shadow_caps, shadow_planes,
-    sort_back_to_front,
+    Crossing, MeshedPlane, ShadowPlane, plane_crossings, shadow_caps, shadow_caps_each,
+    shadow_planes, sort_back_to_front,
 };
 pub use silhouette::{
     Caster, ShadowSides, Silhouette, SilhouetteCache, SilhouetteEdge, SilhouetteLoop,

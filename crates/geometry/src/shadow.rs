@@ -131,6 +131,23 @@ pub fn shadow_caps(
     front: &mut Vec<[Vec4; 3]>,
     back: &mut Vec<[Vec4; 3]>,
 ) {
+    shadow_caps_each(caster, silhouette, |f, b| {
+        front.push(*f);
+        if let Some(b) = b {
+            back.push(*b);
+        }
+    });
+}
+
+/// [`shadow_caps`] handed to `each` one light-facing triangle at a time, in triangle order:
+/// its front cap, and its back cap (`None` for a directional light, whose back cap is one
+/// point at infinity), so that a caller writes them where it needs them without an
+/// intermediate list.
+pub fn shadow_caps_each(
+    caster: &Caster,
+    silhouette: &Silhouette,
+    mut each: impl FnMut(&[Vec4; 3], Option<&[Vec4; 3]>),
+) {
     let light = silhouette.light;
     let mesh = caster.world_mesh();
     for (t, &f) in silhouette.facing.iter().enumerate() {
@@ -138,11 +155,14 @@ pub fn shadow_caps(
             continue;
         }
         let [a, b, c] = mesh.triangles[t].map(|i| mesh.positions[i as usize]);
-        front.push([a, b, c].map(|p| p.extend(1.0)));
-        // A directional light's back cap is one point at infinity (module doc): none here.
-        if let LightSource::Point(s) = light {
-            let far = |p: Vec3| (p.as_dvec3() - s).as_vec3().extend(0.0);
-            back.push([far(a), far(c), far(b)]);
+        let front = [a, b, c].map(|p| p.extend(1.0));
+        match light {
+            LightSource::Point(s) => {
+                let far = |p: Vec3| (p.as_dvec3() - s).as_vec3().extend(0.0);
+                each(&front, Some(&[far(a), far(c), far(b)]));
+            }
+            // A directional light's back cap is one point at infinity (module doc): none here.
+            LightSource::Directional(_) => each(&front, None),
         }
     }
 }

@@ -64,6 +64,8 @@ fn next_version() -> u64 {
 pub struct Caster {
     object: Mesh,
     world: Mesh,
+    /// Bounds of `world`, kept with it (the per-light tests read them every frame).
+    bounds: Aabb,
     world_from_object: Mat4,
     flipped: bool,
     /// Per triangle, (n, n·a) of the world plane in f64, n = (b − a) × (c − a) in object
@@ -207,6 +209,7 @@ impl Caster {
         let mut caster = Caster {
             object: mesh.clone(),
             world: Mesh::default(),
+            bounds: Aabb::default(),
             world_from_object,
             flipped: false,
             planes: Vec::new(),
@@ -226,6 +229,7 @@ impl Caster {
     pub fn set_world_from_object(&mut self, world_from_object: Mat4) {
         self.world_from_object = world_from_object;
         self.world = self.object.transformed(&world_from_object);
+        self.bounds = self.world.bounds();
         self.flipped = world_from_object.determinant() < 0.0;
         self.planes.clear();
         self.planes.reserve(self.object.triangles.len());
@@ -289,7 +293,7 @@ impl Caster {
     pub fn surrounds(&self, light: DVec3) -> Option<f64> {
         // A point the surface winds around more than half lies inside its convex hull, so
         // inside its bounds: the O(n) sum runs only for lights there.
-        let b = self.world.bounds();
+        let b = self.bounds;
         let inside =
             (0..3).all(|k| light[k] >= f64::from(b.min[k]) && light[k] <= f64::from(b.max[k]));
         if self.closed || !inside {
@@ -312,7 +316,7 @@ impl Caster {
         let LightSource::Point(s) = light.into() else {
             return ShadowSides::Front;
         };
-        let b = self.world.bounds();
+        let b = self.bounds;
         let inside = (0..3).all(|k| s[k] >= f64::from(b.min[k]) && s[k] <= f64::from(b.max[k]));
         if inside && !self.planes.is_empty() && self.winding_number(s) > 0.5 {
             ShadowSides::Back
@@ -356,7 +360,7 @@ impl Caster {
 
     /// World-space bounds.
     pub fn bounds(&self) -> Aabb {
-        self.world.bounds()
+        self.bounds
     }
 
     /// World position of vertex `v` in f64.

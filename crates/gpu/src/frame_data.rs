@@ -26,7 +26,7 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use geometry::silhouette::{Caster, ShadowSides, SilhouetteCache};
-use geometry::{shadow_caps, shadow_planes};
+use geometry::{shadow_caps, shadow_caps_each, shadow_planes};
 use glam::DVec3;
 use scene::{Frame, ObjectId};
 
@@ -595,15 +595,18 @@ impl FrameGeometry {
                         paper_items.push((p.order_key(o), first, count));
                     }
                 }
+                // The caps straight into the vertex arrays; an undrawn caster's front caps are
+                // flip surfaces too.
                 front.clear();
-                back.clear();
-                shadow_caps(caster, sil, &mut front, &mut back);
-                for tri in &front {
-                    emit(tri, &mut g.volume, arr);
-                }
-                for tri in &back {
-                    emit(tri, &mut g.dark_caps, arr);
-                }
+                shadow_caps_each(caster, sil, |f, b| {
+                    g.volume.extend_from_slice(&f.map(arr));
+                    if let Some(b) = b {
+                        g.dark_caps.extend_from_slice(&b.map(arr));
+                    }
+                    if !drawn {
+                        front.push(*f);
+                    }
+                });
                 if !drawn {
                     // Front caps of an undrawn caster are crossed by view rays.
                     g.flip_surfaces += front.len();

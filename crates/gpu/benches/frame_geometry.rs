@@ -1,0 +1,50 @@
+//! Stages 1–2 of the GPU renderer on the CPU (`FrameGeometry::build`: silhouettes, shadow
+//! planes, caps and the per-mode vertex arrays or surface records) for the `complex` built-in
+//! scene, whose light moves every frame, at 800 × 600, in each shadow mode. Each iteration builds
+//! the next of 120 frames of its animation (1/30 s apart, evaluated beforehand), with one
+//! geometry cache kept across iterations as the renderer keeps it, on one thread; the recycled
+//! arrays are handed back as the renderer does after its upload.
+//!
+//! Run: `cargo bench -p crepuscular-gpu --bench frame_geometry`. It also prints the mean stage
+//! 1 and stage 2 times that `bench`'s stage table reports for them.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use gpu::ShadowMode;
+use gpu::frame_data::{FrameGeometry, GeometryCache};
+
+fn bench(c: &mut Criterion) {
+    let scene = scene::builtin::load("complex").expect("built-in scene");
+    let frames: Vec<scene::Frame> = (0..120).map(|k| scene.frame(f64::from(k) / 30.0)).collect();
+    let mut group = c.benchmark_group("frame_geometry_complex_800x600");
+    group.sample_size(30);
+    for mode in [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute] {
+        let mut cache = GeometryCache::default();
+        let mut k = 0usize;
+        let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u32);
+        group.bench_function(mode.name(), |b| {
+            b.iter(|| {
+                k = (k + 1) % frames.len();
+                let g = FrameGeometry::build(&frames[k], 800, 600, 8, mode, &mut cache)
+                    .expect("complex builds");
+                s1 += g.cpu.silhouettes;
+                s2 += g.cpu.planes;
+                n += 1;
+                let planes: usize = g.per_light.iter().map(|l| l.planes).sum();
+                black_box(planes);
+                cache.recycle(g);
+            })
+        });
+        println!(
+            "{}: stage 1 (silhouettes) {:.3} ms, stage 2 (planes) {:.3} ms per frame, mean of {n}",
+            mode.name(),
+            1e3 * s1 / f64::from(n.max(1)),
+            1e3 * s2 / f64::from(n.max(1)),
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -68,7 +68,7 @@
 //! "Meets" is decided conservatively: a medium's bounding sphere against the triangle swept by
 //! the light paths (S, X(x_a), X(x_b)); polyhedral media always count as met.
 //!
-//! **Directional lights** (the sun, light travelling along t; [`crate::sun`]): the same walk
+//! **Directional lights** (the sun, light travelling along t; `crate::sun`): the same walk
 //! (steps 1–3, with the count at a miss's far end 0), then per lit sub-segment the closed form
 //! of a constant phase angle and no light-path attenuation where no bounded medium can lie on
 //! the sun's paths, else Gauss–Legendre refined adaptively with the exact optical depth toward

@@ -17,6 +17,17 @@ use gpu::frame_data::{FrameGeometry, GeometryCache};
 fn bench(c: &mut Criterion) {
     let scene = scene::builtin::load("complex").expect("built-in scene");
     let frames: Vec<scene::Frame> = (0..120).map(|k| scene.frame(f64::from(k) / 30.0)).collect();
+    let casters: Vec<_> = frames[0]
+        .objects
+        .iter()
+        .filter(|o| o.casts_shadow)
+        .collect();
+    let triangles: usize = casters.iter().map(|o| o.mesh.triangles.len()).sum();
+    println!(
+        "complex: {triangles} caster triangles in {} casters, {} lights",
+        casters.len(),
+        frames[0].lights.len()
+    );
     let mut group = c.benchmark_group("frame_geometry_complex_800x600");
     group.sample_size(30);
     for mode in [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute] {

@@ -39,7 +39,7 @@
 //! the sun's path (the sun's in-scattering then has a closed form where the fog is the only
 //! medium).
 //!
-//! The renderer does not assume headless: [`Renderer::encode`] records a frame into its HDR
+//! The renderer does not assume headless: [`Renderer::render_frame`] renders a frame into its HDR
 //! target and [`crate::ToneMapPass`] maps that to any surface; [`Renderer::render`] also reads
 //! the linear radiance back.
 

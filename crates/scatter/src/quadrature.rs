@@ -66,7 +66,7 @@ impl Ord for Panel {
     }
 }
 
-/// ∫ f over [points[0], points[last]] with `points` as initial breakpoints (ascending), to
+/// ∫ f over `[points[0], points[last]]` with `points` as initial breakpoints (ascending), to
 /// relative accuracy `epsrel` (estimated). Returns (value, error estimate).
 pub fn integrate(f: impl Fn(f64) -> f64, points: &[f64], epsrel: f64) -> (f64, f64) {
     let mut heap = BinaryHeap::new();

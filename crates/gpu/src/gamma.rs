@@ -30,6 +30,7 @@ use scatter::{ConvexShape, Phase};
 use wgpu::util::DeviceExt;
 
 use crate::GpuContext;
+use crate::border;
 use crate::target::{ReadbackError, read_buffer};
 
 /// The Γ evaluators available in WGSL.
@@ -67,6 +68,7 @@ impl GpuMethod {
 /// constants of `scatter::height`, then `gamma.wgsl`.
 pub fn library_wgsl() -> String {
     let mut source = scatter::wgsl_constants();
+    source.push_str(&crate::border::wgsl());
     source.push_str(&height_constants_wgsl());
     source.push('\n');
     source.push_str(include_str!("gamma.wgsl"));
@@ -106,7 +108,7 @@ pub fn batch_wgsl() -> String {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct PhaseUniform {
-    /// 0 isotropic, 1 Rayleigh, 2 Henyey–Greenstein, 3 hazy Mie, 4 murky Mie.
+    /// [`border::PHASE_ISOTROPIC`] … [`border::PHASE_MURKY`].
     pub kind: u32,
     /// Henyey–Greenstein asymmetry g (0 for the others).
     pub g: f32,
@@ -122,11 +124,11 @@ impl PhaseUniform {
     /// The uniform of `phase`.
     pub fn new(phase: &Phase) -> PhaseUniform {
         let (kind, g) = match *phase {
-            Phase::Isotropic => (0, 0.0),
-            Phase::Rayleigh => (1, 0.0),
-            Phase::HenyeyGreenstein { g } => (2, g as f32),
-            Phase::HazyMie => (3, 0.0),
-            Phase::MurkyMie => (4, 0.0),
+            Phase::Isotropic => (border::PHASE_ISOTROPIC, 0.0),
+            Phase::Rayleigh => (border::PHASE_RAYLEIGH, 0.0),
+            Phase::HenyeyGreenstein { g } => (border::PHASE_HG, g as f32),
+            Phase::HazyMie => (border::PHASE_HAZY, 0.0),
+            Phase::MurkyMie => (border::PHASE_MURKY, 0.0),
         };
         let b = phase.taylor4_series().map(|v| v as f32);
         PhaseUniform {
@@ -139,8 +141,7 @@ impl PhaseUniform {
     }
 }
 
-/// The largest number of half-spaces a GPU convex medium may have (`MAX_SHAPE_PLANES`).
-pub const MAX_SHAPE_PLANES: usize = 32;
+pub use crate::border::MAX_SHAPE_PLANES;
 
 /// Rust twin of `Shape` in `gamma.wgsl`: a convex region as the GPU sees it.
 #[repr(C)]
@@ -177,7 +178,7 @@ impl ShapeUniform {
     /// A medium that fills all of space.
     pub fn unbounded() -> ShapeUniform {
         ShapeUniform {
-            kind: 0,
+            kind: border::SHAPE_UNBOUNDED,
             plane_count: 0,
             _pad: [0; 2],
             sphere: [0.0; 4],
@@ -190,7 +191,7 @@ impl ShapeUniform {
         let mut out = ShapeUniform::unbounded();
         match shape {
             ConvexShape::Sphere { center, radius } => {
-                out.kind = 1;
+                out.kind = border::SHAPE_SPHERE;
                 out.sphere = [
                     center.x as f32,
                     center.y as f32,
@@ -199,7 +200,7 @@ impl ShapeUniform {
                 ];
             }
             ConvexShape::Box { min, max } => {
-                out.kind = 2;
+                out.kind = border::SHAPE_PLANES;
                 out.plane_count = 6;
                 let (c, r) = (0.5 * (*min + *max), 0.5 * (*max - *min).length());
                 out.sphere = [c.x as f32, c.y as f32, c.z as f32, r as f32];
@@ -218,7 +219,7 @@ impl ShapeUniform {
                         max: MAX_SHAPE_PLANES,
                     });
                 }
-                out.kind = 2;
+                out.kind = border::SHAPE_PLANES;
                 out.plane_count = planes.len() as u32;
                 out.sphere = [0.0, 0.0, 0.0, -1.0];
                 for (slot, (n, offset)) in out.planes.iter_mut().zip(planes) {

@@ -15,11 +15,7 @@ const RAYLEIGH_K: f32 = 0.0596831036594608; // 3 / 16π
 const HAZY_K: f32 = 0.0397887357729738;     // 1 / 8π
 const MURKY_K: f32 = 0.0316390566752788;    // 33 / 332π
 
-const PHASE_ISOTROPIC: u32 = 0u;
-const PHASE_RAYLEIGH: u32 = 1u;
-const PHASE_HG: u32 = 2u;
-const PHASE_HAZY: u32 = 3u;
-const PHASE_MURKY: u32 = 4u;
+// The PHASE_* codes come from border.rs through the prelude.
 
 // Rust twin: `PhaseUniform` in gamma.rs.
 struct PhaseParams {
@@ -297,10 +293,8 @@ fn taylor4_sum(s: Seg, phase: PhaseParams, table_in: array<f32, 25>) -> f32 {
 // ---------------------------------------------------------------------------------------------
 // Bounded convex media (docs/math.md §6; gamma.rs `gamma_bounded` with RModel::Exact).
 
-const SHAPE_UNBOUNDED: u32 = 0u;
-const SHAPE_SPHERE: u32 = 1u;
-const SHAPE_PLANES: u32 = 2u;
-const MAX_SHAPE_PLANES: u32 = 32u;
+// SHAPE_UNBOUNDED, SHAPE_SPHERE, SHAPE_PLANES and MAX_SHAPE_PLANES come from border.rs through
+// the prelude.
 
 // A convex region: a ball, or the intersection of half-spaces n·x ≤ offset.
 // Rust twin: `ShapeUniform` in gamma.rs.

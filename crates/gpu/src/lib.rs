@@ -42,6 +42,7 @@
 //! * [`shaders`]: every WGSL source as compiled, for validation.
 //! * [`buffers`]: the frame-data buffers kept and rewritten across frames.
 
+pub mod border;
 pub mod buffers;
 pub mod context;
 pub mod frame_data;

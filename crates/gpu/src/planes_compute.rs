@@ -32,8 +32,7 @@ use crate::buffers::StreamBuffer;
 use crate::frame_data::{FrameGeometry, SurfaceGpu};
 use crate::target::HdrFormat;
 
-/// Screen tile side, pixels (`TILE` in the WGSL).
-pub const TILE: u32 = 16;
+pub use crate::border::TILE;
 /// Words of counters before the per-pixel work records (`WORK_HEADER`).
 const WORK_HEADER: u64 = 16;
 /// Words per pixel in the work buffer: surfaces tested, crossings, Γ evaluations.

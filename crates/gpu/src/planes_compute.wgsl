@@ -18,9 +18,8 @@
 // Compiled after the scatter prelude, gamma.wgsl, world.wgsl and passes.wgsl; the radiance
 // target's format replaces RADIANCE_FORMAT.
 
-const TILE: u32 = 16u;
-// Crossings kept per pixel and light; more are counted in work[2] (the walk then misses some).
-const MAX_CROSSINGS: u32 = 64u;
+// TILE and MAX_CROSSINGS (crossings kept per pixel and light; more are counted in work[2], the
+// walk then misses some) come from border.rs through the prelude.
 // Lit intervals of a walk: at most one per two crossings, plus one.
 const MAX_LIT: u32 = 33u;
 // Header of `work`: [0] tile–surface pairs, [1] pairs dropped (list capacity), [2] pixel-light

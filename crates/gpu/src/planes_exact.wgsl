@@ -10,7 +10,7 @@
 // empty lists).
 const LINK_MASK: u32 = 0x7fffffffu;
 const SIGN_BIT: u32 = 0x80000000u;
-const MAX_PIXEL_CROSSINGS: u32 = 64u;
+// MAX_PIXEL_CROSSINGS comes from border.rs through the prelude.
 
 // Per-pixel heads, node pool, and counters: [0] nodes used, [1] nodes dropped (pool full),
 // [2] pixels with more than MAX_PIXEL_CROSSINGS crossings, [3] walks that went negative.

@@ -1273,7 +1273,12 @@ impl Renderer {
         let device = &context.device;
         let t = self.targets.as_ref().expect("targets exist");
         let mut frame_uniform = g.frame;
-        frame_uniform.lists = [t.capacity, 64, u32::from(collect_work), 0];
+        frame_uniform.lists = [
+            t.capacity,
+            crate::border::MAX_PIXEL_CROSSINGS,
+            u32::from(collect_work),
+            0,
+        ];
         self.buffers.upload(context, g, &frame_uniform);
         let buffers = &self.buffers;
         let world_group = device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -13,9 +13,9 @@
 //
 // Compiled after the scatter constant prelude and gamma.wgsl.
 
-const MAX_MEDIA: u32 = 9u;        // slot 0 = global medium, 1..8 = bounded media
-const MAX_BREAKS: u32 = 18u;      // 2 per bounded medium + the two ends
-const FAR_FACTOR: f32 = 1.0e6;    // background rays end at 1e6 (1 + |OS|) (crates/cpu analytic)
+// MAX_MEDIA (slot 0 = global medium, then the bounded media), MAX_BREAKS (2 per bounded
+// medium + the two ends) and FAR_FACTOR (background rays end at FAR_FACTOR (1 + |OS|), as in
+// crates/cpu analytic) come from border.rs through the prelude.
 const INFINITE_LENGTH: f32 = 1.0e30;
 
 // Rust twin: `FrameUniform` in frame_data.rs.

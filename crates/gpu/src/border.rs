@@ -29,6 +29,8 @@ pub const MAX_SHAPE_PLANES: usize = 32;
 pub const MAX_MEDIA: usize = MAX_BOUNDED_MEDIA + 1;
 /// Breakpoints of a view ray's media pieces: two per bounded medium and the ray's two ends.
 pub const MAX_BREAKS: usize = 2 * MAX_BOUNDED_MEDIA + 2;
+/// Media pieces of a view ray: the intervals between its breakpoints.
+pub const MAX_PIECES: usize = MAX_BREAKS - 1;
 /// A background ray's in-scattering ends at FAR_FACTOR (1 + |OS|) from the camera, as in the
 /// analytic CPU renderer (crates/cpu `analytic`), where the neglected tail is below 1e−6.
 pub const FAR_FACTOR: f32 = 1.0e6;
@@ -57,6 +59,7 @@ pub fn wgsl() -> String {
         ("MAX_SHAPE_PLANES", MAX_SHAPE_PLANES as u32),
         ("MAX_MEDIA", MAX_MEDIA as u32),
         ("MAX_BREAKS", MAX_BREAKS as u32),
+        ("MAX_PIECES", MAX_PIECES as u32),
         ("MAX_PIXEL_CROSSINGS", MAX_PIXEL_CROSSINGS),
         ("MAX_CROSSINGS", MAX_CROSSINGS),
         ("TILE", TILE),
@@ -81,7 +84,7 @@ mod tests {
     #[test]
     fn no_wgsl_file_declares_a_border_constant_itself() {
         let names = names();
-        assert_eq!(names.len(), 15, "{names:?}");
+        assert_eq!(names.len(), 16, "{names:?}");
         let files = [
             ("gamma.wgsl", include_str!("gamma.wgsl")),
             ("gamma_batch.wgsl", include_str!("gamma_batch.wgsl")),

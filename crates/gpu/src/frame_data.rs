@@ -971,6 +971,109 @@ mod tests {
         layouter[handle].size
     }
 
+    /// The member offsets naga computes for the WGSL struct `name` of the renderer's module.
+    fn wgsl_offsets(name: &str) -> Vec<u32> {
+        use wgpu::naga;
+        let source = crate::renderer::exact_wgsl();
+        let module = naga::front::wgsl::parse_str(&source).expect("WGSL parses");
+        let (_, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no WGSL struct {name}"));
+        match &ty.inner {
+            naga::TypeInner::Struct { members, .. } => members.iter().map(|m| m.offset).collect(),
+            other => panic!("{name} is not a struct: {other:?}"),
+        }
+    }
+
+    /// Reordering a member on either side of the border moves an offset: each twin's fields,
+    /// in declaration order, sit where naga lays out the WGSL struct's members.
+    #[test]
+    fn rust_twins_have_the_member_offsets_of_their_wgsl_structs() {
+        use std::mem::offset_of;
+        let twins: [(&str, Vec<usize>); 7] = [
+            (
+                "FrameParams",
+                vec![
+                    offset_of!(FrameUniform, clip_from_world),
+                    offset_of!(FrameUniform, camera),
+                    offset_of!(FrameUniform, right),
+                    offset_of!(FrameUniform, up),
+                    offset_of!(FrameUniform, forward),
+                    offset_of!(FrameUniform, counts),
+                    offset_of!(FrameUniform, lists),
+                ],
+            ),
+            (
+                "MediumGpu",
+                vec![
+                    offset_of!(MediumGpu, kt),
+                    offset_of!(MediumGpu, sigma_s),
+                    offset_of!(MediumGpu, ambient),
+                    offset_of!(MediumGpu, phase),
+                    offset_of!(MediumGpu, shape),
+                ],
+            ),
+            (
+                "LightGpu",
+                vec![
+                    offset_of!(LightGpu, position),
+                    offset_of!(LightGpu, intensity),
+                    offset_of!(LightGpu, spot_axis),
+                    offset_of!(LightGpu, spot_edge),
+                    offset_of!(LightGpu, constant_r),
+                    offset_of!(LightGpu, shadow),
+                ],
+            ),
+            (
+                "MaterialGpu",
+                vec![
+                    offset_of!(MaterialGpu, diffuse),
+                    offset_of!(MaterialGpu, specular),
+                ],
+            ),
+            (
+                "LightParams",
+                // The WGSL spells the padding as three scalars.
+                vec![
+                    offset_of!(LightUniform, index),
+                    offset_of!(LightUniform, _pad),
+                    offset_of!(LightUniform, _pad) + 4,
+                    offset_of!(LightUniform, _pad) + 8,
+                ],
+            ),
+            (
+                "PhaseParams",
+                vec![
+                    offset_of!(PhaseUniform, kind),
+                    offset_of!(PhaseUniform, g),
+                    offset_of!(PhaseUniform, b4),
+                    offset_of!(PhaseUniform, _pad),
+                    offset_of!(PhaseUniform, series),
+                ],
+            ),
+            (
+                "Shape",
+                vec![
+                    offset_of!(ShapeUniform, kind),
+                    offset_of!(ShapeUniform, plane_count),
+                    offset_of!(ShapeUniform, _pad),
+                    offset_of!(ShapeUniform, _pad) + 4,
+                    offset_of!(ShapeUniform, sphere),
+                    offset_of!(ShapeUniform, planes),
+                ],
+            ),
+        ];
+        for (wgsl, rust) in twins {
+            let naga: Vec<usize> = wgsl_offsets(wgsl).into_iter().map(|o| o as usize).collect();
+            assert_eq!(
+                naga, rust,
+                "{wgsl}: WGSL member offsets against the Rust twin's"
+            );
+        }
+    }
+
     #[test]
     fn rust_twins_have_the_sizes_of_their_wgsl_structs() {
         for (wgsl, rust) in [

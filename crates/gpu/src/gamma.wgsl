@@ -306,7 +306,7 @@ struct Shape {
     // Sphere: centre xyz, radius w. Half-spaces: a bounding sphere, or w = −1 when unknown.
     sphere: vec4<f32>,
     // Half-spaces: outward unit normal xyz, offset w.
-    planes: array<vec4<f32>, 32>,
+    planes: array<vec4<f32>, MAX_SHAPE_PLANES>,
 }
 
 // (t0, t1) of the whole line origin + t dir inside the shape; t0 > t1 when it misses.

@@ -105,8 +105,8 @@ fn fs_resolve(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
     if cursor == 0u && !counting {
         discard;
     }
-    var ts: array<f32, 64>;
-    var signs: array<i32, 64>;
+    var ts: array<f32, MAX_PIXEL_CROSSINGS>;
+    var signs: array<i32, MAX_PIXEL_CROSSINGS>;
     var count = 0u;
     var overflow = false;
     loop {

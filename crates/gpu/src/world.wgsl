@@ -176,7 +176,7 @@ fn medium_depth(owner: i32, origin: vec3<f32>, dir: vec3<f32>, x0: f32, x1: f32)
 // Breakpoints in [s0, s1] of the line origin + s·dir against every bounded medium, sorted.
 struct Breaks {
     count: u32,
-    s: array<f32, 18>,
+    s: array<f32, MAX_BREAKS>,
 }
 
 fn line_breaks(origin: vec3<f32>, dir: vec3<f32>, s0: f32, s1: f32) -> Breaks {
@@ -245,10 +245,10 @@ fn optical_depth(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
 // the same owner are merged; clear space is left out.
 struct Pieces {
     count: u32,
-    x_a: array<f32, 17>,
-    x_b: array<f32, 17>,
-    owner: array<i32, 17>,
-    tau_a: array<vec3<f32>, 17>,
+    x_a: array<f32, MAX_PIECES>,
+    x_b: array<f32, MAX_PIECES>,
+    owner: array<i32, MAX_PIECES>,
+    tau_a: array<vec3<f32>, MAX_PIECES>,
     // τ(O, X(x_end)).
     tau_end: vec3<f32>,
 }

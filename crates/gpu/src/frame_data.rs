@@ -971,8 +971,9 @@ mod tests {
         layouter[handle].size
     }
 
-    /// The member offsets naga computes for the WGSL struct `name` of the renderer's module.
-    fn wgsl_offsets(name: &str) -> Vec<u32> {
+    /// The member names and offsets naga computes for the WGSL struct `name` of the renderer's
+    /// module.
+    fn wgsl_offsets(name: &str) -> Vec<(String, u32)> {
         use wgpu::naga;
         let source = crate::renderer::exact_wgsl();
         let module = naga::front::wgsl::parse_str(&source).expect("WGSL parses");
@@ -982,7 +983,19 @@ mod tests {
             .find(|(_, t)| t.name.as_deref() == Some(name))
             .unwrap_or_else(|| panic!("no WGSL struct {name}"));
         match &ty.inner {
-            naga::TypeInner::Struct { members, .. } => members.iter().map(|m| m.offset).collect(),
+            naga::TypeInner::Struct { members, .. } => members
+                .iter()
+                .map(|m| {
+                    // `_pad0`, `_pad1`… of the WGSL are the Rust twin's `_pad` array.
+                    let name = m.name.clone().unwrap_or_default();
+                    let name = if name.starts_with("_pad") {
+                        "_pad".into()
+                    } else {
+                        name
+                    };
+                    (name, m.offset)
+                })
+                .collect(),
             other => panic!("{name} is not a struct: {other:?}"),
         }
     }
@@ -992,84 +1005,88 @@ mod tests {
     #[test]
     fn rust_twins_have_the_member_offsets_of_their_wgsl_structs() {
         use std::mem::offset_of;
-        let twins: [(&str, Vec<usize>); 7] = [
+        let twins: [(&str, Vec<(&str, usize)>); 7] = [
             (
                 "FrameParams",
                 vec![
-                    offset_of!(FrameUniform, clip_from_world),
-                    offset_of!(FrameUniform, camera),
-                    offset_of!(FrameUniform, right),
-                    offset_of!(FrameUniform, up),
-                    offset_of!(FrameUniform, forward),
-                    offset_of!(FrameUniform, counts),
-                    offset_of!(FrameUniform, lists),
+                    ("clip_from_world", offset_of!(FrameUniform, clip_from_world)),
+                    ("camera", offset_of!(FrameUniform, camera)),
+                    ("right", offset_of!(FrameUniform, right)),
+                    ("up", offset_of!(FrameUniform, up)),
+                    ("forward", offset_of!(FrameUniform, forward)),
+                    ("counts", offset_of!(FrameUniform, counts)),
+                    ("lists", offset_of!(FrameUniform, lists)),
                 ],
             ),
             (
                 "MediumGpu",
                 vec![
-                    offset_of!(MediumGpu, kt),
-                    offset_of!(MediumGpu, sigma_s),
-                    offset_of!(MediumGpu, ambient),
-                    offset_of!(MediumGpu, phase),
-                    offset_of!(MediumGpu, shape),
+                    ("kt", offset_of!(MediumGpu, kt)),
+                    ("sigma_s", offset_of!(MediumGpu, sigma_s)),
+                    ("ambient", offset_of!(MediumGpu, ambient)),
+                    ("phase", offset_of!(MediumGpu, phase)),
+                    ("shape", offset_of!(MediumGpu, shape)),
                 ],
             ),
             (
                 "LightGpu",
                 vec![
-                    offset_of!(LightGpu, position),
-                    offset_of!(LightGpu, intensity),
-                    offset_of!(LightGpu, spot_axis),
-                    offset_of!(LightGpu, spot_edge),
-                    offset_of!(LightGpu, constant_r),
-                    offset_of!(LightGpu, shadow),
+                    ("position", offset_of!(LightGpu, position)),
+                    ("intensity", offset_of!(LightGpu, intensity)),
+                    ("spot_axis", offset_of!(LightGpu, spot_axis)),
+                    ("spot_edge", offset_of!(LightGpu, spot_edge)),
+                    ("constant_r", offset_of!(LightGpu, constant_r)),
+                    ("shadow", offset_of!(LightGpu, shadow)),
                 ],
             ),
             (
                 "MaterialGpu",
                 vec![
-                    offset_of!(MaterialGpu, diffuse),
-                    offset_of!(MaterialGpu, specular),
+                    ("diffuse", offset_of!(MaterialGpu, diffuse)),
+                    ("specular", offset_of!(MaterialGpu, specular)),
                 ],
             ),
             (
                 "LightParams",
                 // The WGSL spells the padding as three scalars.
                 vec![
-                    offset_of!(LightUniform, index),
-                    offset_of!(LightUniform, _pad),
-                    offset_of!(LightUniform, _pad) + 4,
-                    offset_of!(LightUniform, _pad) + 8,
+                    ("index", offset_of!(LightUniform, index)),
+                    ("_pad", offset_of!(LightUniform, _pad)),
+                    ("_pad", offset_of!(LightUniform, _pad) + 4),
+                    ("_pad", offset_of!(LightUniform, _pad) + 8),
                 ],
             ),
             (
                 "PhaseParams",
                 vec![
-                    offset_of!(PhaseUniform, kind),
-                    offset_of!(PhaseUniform, g),
-                    offset_of!(PhaseUniform, b4),
-                    offset_of!(PhaseUniform, _pad),
-                    offset_of!(PhaseUniform, series),
+                    ("kind", offset_of!(PhaseUniform, kind)),
+                    ("g", offset_of!(PhaseUniform, g)),
+                    ("b4", offset_of!(PhaseUniform, b4)),
+                    ("_pad", offset_of!(PhaseUniform, _pad)),
+                    ("series", offset_of!(PhaseUniform, series)),
                 ],
             ),
             (
                 "Shape",
                 vec![
-                    offset_of!(ShapeUniform, kind),
-                    offset_of!(ShapeUniform, plane_count),
-                    offset_of!(ShapeUniform, _pad),
-                    offset_of!(ShapeUniform, _pad) + 4,
-                    offset_of!(ShapeUniform, sphere),
-                    offset_of!(ShapeUniform, planes),
+                    ("kind", offset_of!(ShapeUniform, kind)),
+                    ("plane_count", offset_of!(ShapeUniform, plane_count)),
+                    ("_pad", offset_of!(ShapeUniform, _pad)),
+                    ("_pad", offset_of!(ShapeUniform, _pad) + 4),
+                    ("sphere", offset_of!(ShapeUniform, sphere)),
+                    ("planes", offset_of!(ShapeUniform, planes)),
                 ],
             ),
         ];
         for (wgsl, rust) in twins {
-            let naga: Vec<usize> = wgsl_offsets(wgsl).into_iter().map(|o| o as usize).collect();
+            let naga: Vec<(String, usize)> = wgsl_offsets(wgsl)
+                .into_iter()
+                .map(|(n, o)| (n, o as usize))
+                .collect();
+            let rust: Vec<(String, usize)> = rust.into_iter().map(|(n, o)| (n.into(), o)).collect();
             assert_eq!(
                 naga, rust,
-                "{wgsl}: WGSL member offsets against the Rust twin's"
+                "{wgsl}: WGSL members (name, offset) against the Rust twin's"
             );
         }
     }

@@ -49,7 +49,7 @@ pub use load::{
 pub use mesh::{Aabb, MAX_COORDINATE, MAX_WORLD_COORDINATE, MIN_LENGTH, Mesh, MeshDataError};
 pub use primitives::PrimitiveError;
 pub use shadow::{
-    Crossing, MeshedPlane, ShadowPlane, plane_crossings, shadow_caps, shadow_caps_each,
+    Crossing, MeshedPlane, ShadowPlane, order_key, plane_crossings, shadow_caps, shadow_caps_each,
     shadow_planes, sort_back_to_front,
 };
 pub use silhouette::{

@@ -177,6 +177,22 @@ fn plane_normal(light: LightSource, a: DVec3, b: DVec3) -> DVec3 {
     }
 }
 
+/// The paper's back-to-front order key of a point `m` of a flip surface (a shadow plane's edge
+/// midpoint, a cap triangle's centroid) for a camera at `camera`: cos(S→O, S→M) (§5.1.4), 1
+/// when either vector is zero; for a directional light along t, −|(M − O) × t|, the limit of
+/// the cosine's order as S recedes along −t. Render in ascending order.
+pub fn order_key(light: impl Into<LightSource>, camera: DVec3, m: DVec3) -> f64 {
+    match light.into() {
+        LightSource::Point(s) => {
+            let so = camera - s;
+            let sm = m - s;
+            let denom = so.length() * sm.length();
+            if denom > 0.0 { so.dot(sm) / denom } else { 1.0 }
+        }
+        LightSource::Directional(t) => -(m - camera).cross(t).length(),
+    }
+}
+
 /// Sorts planes back to front for a camera at `camera` (ascending [`ShadowPlane::order_key`]).
 pub fn sort_back_to_front(planes: &mut [ShadowPlane], camera: DVec3) {
     planes.sort_by(|p, q| p.order_key(camera).total_cmp(&q.order_key(camera)));
@@ -198,18 +214,9 @@ impl ShadowPlane {
 
     /// The paper's back-to-front order key for a camera at `camera`: cos(S→O, S→M), M the
     /// edge midpoint (§5.1.4); for a directional light, −|(M − O) × t| (module doc). Render
-    /// in ascending order.
+    /// in ascending order. [`order_key`] of the midpoint.
     pub fn order_key(&self, camera: DVec3) -> f64 {
-        let m = 0.5 * (self.a + self.b);
-        match self.light {
-            LightSource::Point(s) => {
-                let so = camera - s;
-                let sm = m - s;
-                let denom = so.length() * sm.length();
-                if denom > 0.0 { so.dot(sm) / denom } else { 1.0 }
-            }
-            LightSource::Directional(t) => -(m - camera).cross(t).length(),
-        }
+        order_key(self.light, camera, 0.5 * (self.a + self.b))
     }
 
     /// True when a camera at `camera` sees the plane's front face (the camera is on the lit

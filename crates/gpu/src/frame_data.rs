@@ -627,7 +627,7 @@ impl FrameGeometry {
                         emit(tri, &mut g.flips, flip);
                         if paper_order {
                             let centroid = (p[0] + p[1] + p[2]) / 3.0;
-                            paper_items.push((order_key(source, o, centroid), first, 3));
+                            paper_items.push((geometry::order_key(source, o, centroid), first, 3));
                         }
                     }
                 }
@@ -721,19 +721,6 @@ struct CasterRef {
     key: u64,
     drawn: bool,
     reversed: bool,
-}
-
-/// The paper's order key cos(S→O, S→M) for a point M (§5.1.4).
-fn order_key(light: impl Into<geometry::LightSource>, o: DVec3, m: DVec3) -> f64 {
-    match light.into() {
-        geometry::LightSource::Point(s) => {
-            let (so, sm) = (o - s, m - s);
-            let den = so.length() * sm.length();
-            if den > 0.0 { so.dot(sm) / den } else { 1.0 }
-        }
-        // geometry::ShadowPlane::order_key's limit for a light at infinity.
-        geometry::LightSource::Directional(t) => -(m - o).cross(t).length(),
-    }
 }
 
 /// The caster of light `li` with key `key` (an object id, or [`CONE_KEY`] for the spot cone),
@@ -1113,7 +1100,7 @@ mod tests {
     fn order_key_is_the_cosine_seen_from_the_light() {
         let s = DVec3::ZERO;
         let o = DVec3::new(0.0, 0.0, 10.0);
-        assert!((order_key(s, o, DVec3::new(0.0, 0.0, 3.0)) - 1.0).abs() < 1e-15);
-        assert!(order_key(s, o, DVec3::new(3.0, 0.0, 0.0)).abs() < 1e-15);
+        assert!((geometry::order_key(s, o, DVec3::new(0.0, 0.0, 3.0)) - 1.0).abs() < 1e-15);
+        assert!(geometry::order_key(s, o, DVec3::new(3.0, 0.0, 0.0)).abs() < 1e-15);
     }
 }

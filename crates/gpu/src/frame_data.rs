@@ -138,6 +138,19 @@ pub struct ObjectVertex {
     pub material: u32,
 }
 
+/// The vertex attributes of [`ObjectVertex`] (`vs_object` in passes.wgsl): position,
+/// normal, material.
+pub const OBJECT_ATTRIBUTES: [wgpu::VertexAttribute; 3] =
+    wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x3, 2 => Uint32];
+/// The vertex attribute of the shadow volumes' positions ([`LightGeometry::volume`] and
+/// `dark_caps`, `vs_volume` in passes.wgsl).
+pub const POSITION_ATTRIBUTES: [wgpu::VertexAttribute; 1] =
+    wgpu::vertex_attr_array![0 => Float32x4];
+/// The vertex attributes of [`FlipVertex`] (`vs_flip` in planes_exact.wgsl, `vs_paper` in
+/// planes_paper.wgsl): position, plane.
+pub const FLIP_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
+    wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
+
 /// A flip surface as the compute mode reads it (`Surface` in `planes_compute.wgsl`): the
 /// crossing test of `geometry::shadow::CameraFlip` prepared for rays from the camera O in
 /// f64 and rounded to f32 (rounding is symmetric, so the edge vectors that neighbouring
@@ -1091,9 +1104,109 @@ mod tests {
         ] {
             assert_eq!(wgsl_size(wgsl) as usize, rust, "{wgsl}");
         }
-        // Vertex layouts are declared in Rust only; their strides are what the pipelines use.
+        // Vertex layouts: their strides are what the pipelines use.
         assert_eq!(std::mem::size_of::<ObjectVertex>(), 32);
         assert_eq!(std::mem::size_of::<FlipVertex>(), 32);
+    }
+
+    /// The vertex inputs (location, type) of the WGSL entry point `entry` of `source`, from
+    /// its arguments or the members of its argument structs.
+    fn vertex_inputs(source: &str, entry: &str) -> Vec<(u32, wgpu::naga::TypeInner)> {
+        use wgpu::naga;
+        let module = naga::front::wgsl::parse_str(source).expect("WGSL parses");
+        let ep = module
+            .entry_points
+            .iter()
+            .find(|e| e.name == entry)
+            .unwrap_or_else(|| panic!("no entry point {entry}"));
+        let mut out = Vec::new();
+        for arg in &ep.function.arguments {
+            match (&arg.binding, &module.types[arg.ty].inner) {
+                (Some(naga::Binding::Location { location, .. }), inner) => {
+                    out.push((*location, inner.clone()))
+                }
+                (None, naga::TypeInner::Struct { members, .. }) => {
+                    for m in members {
+                        if let Some(naga::Binding::Location { location, .. }) = m.binding {
+                            out.push((location, module.types[m.ty].inner.clone()));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        out.sort_by_key(|(l, _)| *l);
+        out
+    }
+
+    /// The WGSL type a vertex format reaches a shader as.
+    fn shader_type(format: wgpu::VertexFormat) -> wgpu::naga::TypeInner {
+        use wgpu::naga::{Scalar, TypeInner, VectorSize};
+        match format {
+            wgpu::VertexFormat::Float32x4 => TypeInner::Vector {
+                size: VectorSize::Quad,
+                scalar: Scalar::F32,
+            },
+            wgpu::VertexFormat::Float32x3 => TypeInner::Vector {
+                size: VectorSize::Tri,
+                scalar: Scalar::F32,
+            },
+            wgpu::VertexFormat::Uint32 => TypeInner::Scalar(Scalar::U32),
+            other => panic!("no case for {other:?}"),
+        }
+    }
+
+    /// Each vertex layout against its Rust struct (an attribute per field, at the field's
+    /// offset, of the field's size) and against the vertex shaders that read it (a
+    /// `@location` of the attribute's type for each attribute, and no other).
+    #[test]
+    fn vertex_layouts_match_their_structs_and_shaders() {
+        use std::mem::{offset_of, size_of};
+        // Per layout, its attributes and the (offset, size) of each field of its struct.
+        type Layout<'a> = (&'a [wgpu::VertexAttribute], Vec<(usize, usize)>);
+        let rust: [Layout; 3] = [
+            (
+                &OBJECT_ATTRIBUTES,
+                vec![
+                    (offset_of!(ObjectVertex, position), size_of::<[f32; 4]>()),
+                    (offset_of!(ObjectVertex, normal), size_of::<[f32; 3]>()),
+                    (offset_of!(ObjectVertex, material), size_of::<u32>()),
+                ],
+            ),
+            (&POSITION_ATTRIBUTES, vec![(0, size_of::<[f32; 4]>())]),
+            (
+                &FLIP_ATTRIBUTES,
+                vec![
+                    (offset_of!(FlipVertex, position), size_of::<[f32; 4]>()),
+                    (offset_of!(FlipVertex, plane), size_of::<[f32; 4]>()),
+                ],
+            ),
+        ];
+        for (attributes, fields) in &rust {
+            assert_eq!(attributes.len(), fields.len());
+            for (a, &(offset, size)) in attributes.iter().zip(fields) {
+                assert_eq!(
+                    (a.offset as usize, a.format.size() as usize),
+                    (offset, size),
+                    "{a:?}"
+                );
+            }
+        }
+        let scene = crate::renderer::scene_wgsl();
+        let exact = crate::renderer::exact_wgsl();
+        let paper = crate::renderer::paper_wgsl();
+        for (attributes, source, entry) in [
+            (&OBJECT_ATTRIBUTES[..], &scene, "vs_object"),
+            (&POSITION_ATTRIBUTES[..], &scene, "vs_volume"),
+            (&FLIP_ATTRIBUTES[..], &exact, "vs_flip"),
+            (&FLIP_ATTRIBUTES[..], &paper, "vs_paper"),
+        ] {
+            let expected: Vec<_> = attributes
+                .iter()
+                .map(|a| (a.shader_location, shader_type(a.format)))
+                .collect();
+            assert_eq!(vertex_inputs(source, entry), expected, "{entry}");
+        }
     }
 
     #[test]

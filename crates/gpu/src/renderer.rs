@@ -49,7 +49,8 @@ use scene::Frame;
 
 use crate::buffers::StreamBuffer;
 use crate::frame_data::{
-    CpuStageTimes, FlipVertex, FrameError, FrameGeometry, GeometryCache, LightUniform, ObjectVertex,
+    CpuStageTimes, FLIP_ATTRIBUTES, FlipVertex, FrameError, FrameGeometry, GeometryCache,
+    LightUniform, OBJECT_ATTRIBUTES, ObjectVertex, POSITION_ATTRIBUTES,
 };
 use crate::gamma::GpuMethod;
 use crate::planes_compute::ComputePass;
@@ -638,24 +639,20 @@ impl Renderer {
             label: Some("paper shadow planes (planes_paper.wgsl)"),
             source: wgpu::ShaderSource::Wgsl(paper_wgsl().into()),
         });
-        let object_attributes =
-            wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x3, 2 => Uint32];
         let object_buffers = [Some(wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<ObjectVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &object_attributes,
+            attributes: &OBJECT_ATTRIBUTES,
         })];
-        let position_attributes = wgpu::vertex_attr_array![0 => Float32x4];
         let position_buffers = [Some(wgpu::VertexBufferLayout {
-            array_stride: 16,
+            array_stride: std::mem::size_of::<[f32; 4]>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &position_attributes,
+            attributes: &POSITION_ATTRIBUTES,
         })];
-        let flip_attributes = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
         let flip_buffers = [Some(wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<FlipVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &flip_attributes,
+            attributes: &FLIP_ATTRIBUTES,
         })];
         let hdr = hdr_format.texture_format();
         let replace = [Some(wgpu::ColorTargetState {

@@ -13,6 +13,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use gpu::ShadowMode;
 use gpu::frame_data::{FrameGeometry, GeometryCache};
+use gpu::gamma::GpuMethod;
 
 fn bench(c: &mut Criterion) {
     let scene = scene::builtin::load("complex").expect("built-in scene");
@@ -37,8 +38,9 @@ fn bench(c: &mut Criterion) {
         group.bench_function(mode.name(), |b| {
             b.iter(|| {
                 k = (k + 1) % frames.len();
-                let g = FrameGeometry::build(&frames[k], 800, 600, 8, mode, &mut cache)
-                    .expect("complex builds");
+                let g =
+                    FrameGeometry::build(&frames[k], 800, 600, GpuMethod::Gl16, mode, &mut cache)
+                        .expect("complex builds");
                 s1 += g.cpu.silhouettes;
                 s2 += g.cpu.planes;
                 n += 1;

@@ -35,6 +35,15 @@ pub const MAX_PIECES: usize = MAX_BREAKS - 1;
 /// analytic CPU renderer (crates/cpu `analytic`), where the neglected tail is below 1e−6.
 pub const FAR_FACTOR: f32 = 1.0e6;
 
+/// The evaluator codes of [`crate::gamma::GpuMethod::code`], read by the renderer's shaders
+/// (`FrameParams.counts.w`) and the batch shader (`BatchParams.method`): 16-node
+/// Gauss–Legendre.
+pub const EVAL_GL16: u32 = 0;
+/// 8-node Gauss–Legendre.
+pub const EVAL_GL8: u32 = 1;
+/// The paper's Taylor-4 (where its assumptions hold; gl16 elsewhere).
+pub const EVAL_TAYLOR4: u32 = 2;
+
 /// Crossings the exact mode's resolve sorts and walks per pixel; a pixel with more is
 /// counted (`FrameStats::pixel_overflow`).
 pub const MAX_PIXEL_CROSSINGS: u32 = 64;
@@ -63,6 +72,9 @@ pub fn wgsl() -> String {
         ("MAX_PIXEL_CROSSINGS", MAX_PIXEL_CROSSINGS),
         ("MAX_CROSSINGS", MAX_CROSSINGS),
         ("TILE", TILE),
+        ("EVAL_GL16", EVAL_GL16),
+        ("EVAL_GL8", EVAL_GL8),
+        ("EVAL_TAYLOR4", EVAL_TAYLOR4),
     ] {
         s.push_str(&u(name, v));
     }
@@ -84,7 +96,7 @@ mod tests {
     #[test]
     fn no_wgsl_file_declares_a_border_constant_itself() {
         let names = names();
-        assert_eq!(names.len(), 16, "{names:?}");
+        assert_eq!(names.len(), 19, "{names:?}");
         let files = [
             ("gamma.wgsl", include_str!("gamma.wgsl")),
             ("gamma_batch.wgsl", include_str!("gamma_batch.wgsl")),

@@ -30,15 +30,11 @@ use geometry::{shadow_caps, shadow_caps_each, shadow_planes};
 use glam::DVec3;
 use scene::{Frame, ObjectId};
 
-use crate::gamma::{PhaseUniform, ShapeError, ShapeUniform};
+use crate::gamma::{GpuMethod, PhaseUniform, ShapeError, ShapeUniform};
 use crate::renderer::ShadowMode;
 
 /// Media slots the shaders hold: the global medium plus 8 bounded media (`MAX_MEDIA`).
 pub const MAX_BOUNDED_MEDIA: usize = 8;
-
-/// The evaluator code of [`FrameUniform::counts`] that selects Taylor-4 (8 and 16 select
-/// Gauss–Legendre with that many nodes).
-pub const TAYLOR4_CODE: u32 = 4;
 
 /// Rust twin of `FrameParams` in `world.wgsl`.
 #[repr(C)]
@@ -54,8 +50,7 @@ pub struct FrameUniform {
     pub up: [f32; 4],
     /// Camera forward (xyz), height in pixels (w).
     pub forward: [f32; 4],
-    /// Lights, media slots used, has_global, evaluator (Gauss–Legendre nodes 8 or 16, or 4
-    /// for Taylor-4).
+    /// Lights, media slots used, has_global, evaluator ([`GpuMethod::code`]).
     pub counts: [u32; 4],
     /// Node-pool capacity, max crossings per pixel, exact-mode work counters wanted (0/1),
     /// unused.
@@ -380,17 +375,17 @@ fn plane_of(normal: DVec3, point: DVec3) -> [f32; 4] {
 }
 
 impl FrameGeometry {
-    /// Builds the GPU data of `frame` for a `width` × `height` image with `nodes`-point
-    /// Gauss–Legendre (8 or 16) or, with `nodes` = [`TAYLOR4_CODE`], the paper's Taylor-4
-    /// where its assumptions hold; runs stages 1 and 2 on the CPU. The flip surfaces are
-    /// built for one shadow mode: in the paper's order when `paper_order`, else unordered
+    /// Builds the GPU data of `frame` for a `width` × `height` image drawn with the evaluator
+    /// `method` (the paper's Taylor-4 only where its assumptions hold, gl16 elsewhere, as the
+    /// shaders decide); runs stages 1 and 2 on the CPU. The flip surfaces are built for one
+    /// shadow mode: in the paper's order when `paper_order`, else unordered
     /// for the exact mode's crossing lists, or as [`SurfaceGpu`] records with each light's
     /// camera shadow count for the compute mode (which needs no shadow volume).
     pub fn build(
         frame: &Frame,
         width: u32,
         height: u32,
-        nodes: u32,
+        method: GpuMethod,
         mode: ShadowMode,
         cache: &mut GeometryCache,
     ) -> Result<FrameGeometry, FrameError> {
@@ -439,7 +434,7 @@ impl FrameGeometry {
             .iter()
             .map(|l| {
                 let mut constant_r = [[-1.0f32; 4]; 2];
-                if nodes == TAYLOR4_CODE && !l.is_directional() {
+                if method == GpuMethod::Taylor4 && !l.is_directional() {
                     for (k, m) in frame.media.iter().enumerate() {
                         if let Some(r) = m.shape.mean_light_path(l.position) {
                             constant_r[k / 4][k % 4] = r as f32;
@@ -482,7 +477,7 @@ impl FrameGeometry {
                 lights.len() as u32,
                 media_slots,
                 u32::from(has_global),
-                nodes,
+                method.code(),
             ],
             lists: [0; 4],
         };

@@ -45,12 +45,12 @@ pub enum GpuMethod {
 }
 
 impl GpuMethod {
-    /// The code `gamma_batch.wgsl` and the renderer's shaders switch on.
+    /// The code `gamma_batch.wgsl` and the renderer's shaders switch on (`border::EVAL_*`).
     pub fn code(self) -> u32 {
         match self {
-            GpuMethod::Gl16 => 0,
-            GpuMethod::Gl8 => 1,
-            GpuMethod::Taylor4 => 2,
+            GpuMethod::Gl16 => border::EVAL_GL16,
+            GpuMethod::Gl8 => border::EVAL_GL8,
+            GpuMethod::Taylor4 => border::EVAL_TAYLOR4,
         }
     }
 

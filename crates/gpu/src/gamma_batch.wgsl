@@ -35,8 +35,8 @@ fn cs_gamma_batch(@builtin(global_invocation_id) id: vec3<u32>) {
     let s = seg_new(q.kt, q.origin, q.dir, q.x_a, q.x_b, q.light);
     var value: f32;
     switch params.method {
-        case 1u: { value = gamma_gl8(s, params.phase); }
-        case 2u: { value = gamma_taylor4(s, params.phase); }
+        case EVAL_GL8: { value = gamma_gl8(s, params.phase); }
+        case EVAL_TAYLOR4: { value = gamma_taylor4(s, params.phase); }
         default: { value = gamma_gl16(s, params.phase); }
     }
     results[i] = value;
@@ -67,7 +67,7 @@ fn cs_gamma_height_batch(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let q = height_queries[i];
     var value: f32;
-    if params.method == 1u {
+    if params.method == EVAL_GL8 {
         value = gamma_height(params.phase, q.kt, q.base, q.scale, q.origin, q.dir, q.x_a, q.x_b,
             q.light, 8u);
     } else {

@@ -1115,11 +1115,6 @@ impl Renderer {
     ) -> Result<FrameStats, RenderError> {
         let start = Instant::now();
         self.check_size(context, width, height, false)?;
-        let nodes = match options.method {
-            GpuMethod::Gl16 => 16,
-            GpuMethod::Gl8 => 8,
-            GpuMethod::Taylor4 => crate::frame_data::TAYLOR4_CODE,
-        };
         self.ensure_targets(context, width, height, options.nodes_per_pixel);
         let mode = options.shadow_mode;
         if mode == ShadowMode::Compute && self.compute.is_none() {
@@ -1130,7 +1125,8 @@ impl Renderer {
                 self.hdr_format,
             ));
         }
-        let geometry = FrameGeometry::build(frame, width, height, nodes, mode, &mut self.cache)?;
+        let geometry =
+            FrameGeometry::build(frame, width, height, options.method, mode, &mut self.cache)?;
         let flip_surfaces: usize = geometry.per_light.iter().map(|l| l.flip_surfaces).sum();
         let mut stats = FrameStats {
             shadow_planes: geometry.per_light.iter().map(|l| l.planes).sum(),

@@ -30,7 +30,7 @@ struct FrameParams {
     // camera forward (xyz), image height in pixels (w)
     forward: vec4<f32>,
     // number of lights, number of media slots used (global + bounded), has_global (0/1),
-    // evaluator: Gauss–Legendre nodes (8 or 16), or 4 for the paper's Taylor-4
+    // evaluator: EVAL_GL16, EVAL_GL8 or EVAL_TAYLOR4 (GpuMethod::code)
     counts: vec4<u32>,
     // capacity of the crossing-list pool (nodes), max crossings per pixel, exact mode's work
     // counters wanted (0/1), 0
@@ -377,7 +377,7 @@ fn other_media_touched(s: vec3<f32>, a: vec3<f32>, b: vec3<f32>, skip: i32) -> b
     return false;
 }
 
-// The paper's Taylor-4 evaluation of piece i over [x_a, x_b] (frame.counts.w == 4), where its
+// The paper's Taylor-4 evaluation of piece i over [x_a, x_b] (frame.counts.w == EVAL_TAYLOR4), where its
 // assumptions hold (crates/cpu analytic `Kind::Global` and `Kind::Bounded`): a global-medium
 // piece whose light paths meet no bounded medium, with the view transmittance from the camera;
 // or a bounded-medium piece with no extinction outside it on its light paths, with the paper's
@@ -488,7 +488,7 @@ fn inscatter_piece(
     if sun && global_only {
         return inscatter_sun_closed(p, i, x_a, x_b, origin, dir, light);
     }
-    if !sun && !fog && frame.counts.w == 4u && !band {
+    if !sun && !fog && frame.counts.w == EVAL_TAYLOR4 && !band {
         let t = inscatter_taylor4(p, i, x_a, x_b, origin, dir, light);
         if t.used {
             return t.value;
@@ -547,7 +547,7 @@ fn inscatter_piece(
     // τ(O, X) = tau_piece + kt x in a homogeneous piece.
     let tau_piece = p.tau_a[i] - kt * p.x_a[i];
     let piece_start = origin + p.x_a[i] * dir;
-    let n = select(16u, 8u, frame.counts.w == 8u);
+    let n = select(16u, 8u, frame.counts.w == EVAL_GL8);
     var nodes16 = GL16_NODES;
     var weights16 = GL16_WEIGHTS;
     var nodes8 = GL8_NODES;

@@ -92,9 +92,10 @@ pub struct World {
     /// Casters for silhouettes (objects with `casts_shadow` and a valid mesh).
     pub(crate) shadow_casters: Vec<ShadowCaster>,
     /// Per owner tag of [`World::casters`], the sides that count for each light
-    /// (`sides[owner][light]`, [`geometry::ShadowSides`]); `Front` for casters without
-    /// silhouettes.
-    caster_sides: Vec<Vec<geometry::ShadowSides>>,
+    /// (`sides[owner][light]`, [`geometry::ShadowSides`]); `None` for a caster without
+    /// silhouettes, which has no flip surfaces and so counts in no shadow count either (it
+    /// casts surface shadows only, through the shadow rays).
+    caster_sides: Vec<Option<Vec<geometry::ShadowSides>>>,
     /// Things of the frame the CPU renderers do not reproduce, and say so.
     pub notes: Vec<String>,
 }
@@ -135,19 +136,19 @@ impl World {
             .collect();
         let mut shadow_casters = Vec::new();
         let sources = || frame.lights.iter().map(|l| l.source());
-        let mut caster_sides =
-            vec![vec![geometry::ShadowSides::Front; frame.lights.len()]; casters_owned.len()];
+        let mut caster_sides = vec![None; casters_owned.len()];
         for (owner, o) in frame.objects.iter().filter(|o| o.casts_shadow).enumerate() {
             match geometry::silhouette::Caster::new(&o.mesh, glam::Mat4::IDENTITY) {
                 Ok(c) => {
                     // A light inside the caster: its back faces bound (part of) its shadow.
                     let sides: Vec<_> = sources().map(|l| c.shadow_sides(l)).collect();
                     let mut reversed = None;
+                    caster_sides[owner] = Some(vec![geometry::ShadowSides::Front; sides.len()]);
                     if sides.iter().any(|s| s.back()) {
                         match c.reversed() {
                             Ok(r) => {
                                 reversed = Some(r);
-                                caster_sides[owner] = sides;
+                                caster_sides[owner] = Some(sides);
                             }
                             Err(e) => notes.push(format!(
                                 "object '{}': its reversed mesh is not usable for silhouettes \
@@ -276,7 +277,8 @@ impl World {
     }
 
     /// The number of shadow volumes containing the point `x` for light `light`: the number of
-    /// light-facing caster triangles crossed by the segment [x, S] (see [`crate::analytic`]),
+    /// light-facing triangles of the casters with silhouettes (those with flip surfaces)
+    /// crossed by the segment [x, S] (see [`crate::analytic`]),
     /// and of back faces for the casters around the light ([`geometry::ShadowSides`],
     /// docs/math.md §5a); for a directional light, by the ray from `x` toward it.
     pub fn shadow_count(&self, light: usize, x: DVec3) -> u32 {
@@ -303,7 +305,8 @@ impl World {
             tris.count_where(o, d, tmax, l.source, |owner, facing| {
                 self.caster_sides
                     .get(owner as usize)
-                    .map_or(facing, |s| s[light].counts(facing))
+                    .and_then(Option::as_ref)
+                    .is_some_and(|s| s[light].counts(facing))
             })
         });
         let cone = l.cone.as_ref().map_or(0, |tris| {
@@ -509,7 +512,9 @@ impl World {
             }
         };
         for (i, c) in self.shadow_casters.iter().enumerate() {
-            let sides = self.caster_sides[c.owner][light];
+            let sides = self.caster_sides[c.owner]
+                .as_ref()
+                .map_or(geometry::ShadowSides::Front, |s| s[light]);
             if sides.front() {
                 add(&c.caster, c.drawn, i as u32);
             }

@@ -36,8 +36,8 @@
 //! **Both sides** ([`ShadowSides`], [`Caster::shadow_sides`]). The shadow volume of the back
 //! faces is the front-face volume of the [`Caster::reversed`] caster. An open caster casts both
 //! volumes, their counts summed, which is exact for any light. A closed caster around the light
-//! has no light-facing triangle, so no silhouette: its shadow, everything outside it, is the
-//! back faces' volume alone, whose count is 1 at infinity. The renderers use the reversed
+//! (a convex one has no light-facing triangle, so no silhouette) shadows everything outside it:
+//! that is the back faces' volume alone, whose count is 1 at infinity. The renderers use the reversed
 //! caster in place of the caster, or beside it.
 //!
 //! **Cache.** [`SilhouetteCache`] keeps one silhouette per caster id and recomputes it only when
@@ -132,7 +132,7 @@ impl Silhouette {
 /// each set's own boundary edges, and by its triangles as caps. The volume of B is the
 /// volume of F of the caster with its winding reversed ([`Caster::reversed`]). For a closed
 /// outward mesh the winding numbers w satisfy w(S) − w(X) = c_B − c_F, so
-/// * with the light outside (w(S) = 0), c_B = c_F + w(X): c_F alone is exact ([`Front`]);
+/// * with the light outside (w(S) = 0), c_B = c_F − w(X) ≤ c_F: c_F alone is exact ([`Front`]);
 /// * with the light inside (w(S) = 1), c_B = c_F + 1 outside the mesh: c_B alone is exact
 ///   ([`Back`]); it is 1 at infinity, where c_F is 0, so c_F draws no shadow at all.
 ///

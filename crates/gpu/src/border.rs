@@ -49,8 +49,16 @@ pub const EVAL_TAYLOR4: u32 = 2;
 pub const MAX_PIXEL_CROSSINGS: u32 = 64;
 /// Crossings the compute mode keeps per pixel and light; more are counted.
 pub const MAX_CROSSINGS: u32 = 64;
-/// Screen tile side of the compute mode's binning, pixels.
+/// Screen tile side of the compute mode's binning, pixels; also the side of its shading
+/// workgroups (one per tile).
 pub const TILE: u32 = 16;
+/// Invocations per workgroup of the compute mode's binning passes (one per flip surface).
+pub const BIN_GROUP: u32 = 64;
+/// Words of counters at the head of the compute mode's work buffer.
+pub const WORK_HEADER: u32 = 16;
+/// Words per pixel of the compute mode's work records: surfaces tested, crossings, Γ
+/// evaluations.
+pub const WORK_PER_PIXEL: u32 = 3;
 
 /// The prelude of WGSL `const` declarations of the values above.
 pub fn wgsl() -> String {
@@ -72,6 +80,9 @@ pub fn wgsl() -> String {
         ("MAX_PIXEL_CROSSINGS", MAX_PIXEL_CROSSINGS),
         ("MAX_CROSSINGS", MAX_CROSSINGS),
         ("TILE", TILE),
+        ("BIN_GROUP", BIN_GROUP),
+        ("WORK_HEADER", WORK_HEADER),
+        ("WORK_PER_PIXEL", WORK_PER_PIXEL),
         ("EVAL_GL16", EVAL_GL16),
         ("EVAL_GL8", EVAL_GL8),
         ("EVAL_TAYLOR4", EVAL_TAYLOR4),
@@ -96,7 +107,7 @@ mod tests {
     #[test]
     fn no_wgsl_file_declares_a_border_constant_itself() {
         let names = names();
-        assert_eq!(names.len(), 19, "{names:?}");
+        assert_eq!(names.len(), 22, "{names:?}");
         let files = [
             ("gamma.wgsl", include_str!("gamma.wgsl")),
             ("gamma_batch.wgsl", include_str!("gamma_batch.wgsl")),

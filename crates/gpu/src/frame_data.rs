@@ -94,8 +94,9 @@ pub struct LightGpu {
     /// it is not known (a polyhedron) or not needed (evaluators other than Taylor-4).
     pub constant_r: [[f32; 4]; 2],
     /// Compute mode: the camera's exact shadow count for this light (x: the number of its
-    /// casters' light-facing triangles crossed by the segment from O to S, where every
-    /// pixel's walk starts), the light's first flip surface and their number in the surface
+    /// casters' light-facing triangles crossed by the segment from O to S, and of their back
+    /// faces for the casters around it, geometry::ShadowSides; where every pixel's walk
+    /// starts), the light's first flip surface and their number in the surface
     /// array (y, z), 0 (w). Zero in the other modes.
     pub shadow: [u32; 4],
 }

@@ -33,10 +33,10 @@ use crate::frame_data::{FrameGeometry, SurfaceGpu};
 use crate::target::HdrFormat;
 
 pub use crate::border::TILE;
-/// Words of counters before the per-pixel work records (`WORK_HEADER`).
-const WORK_HEADER: u64 = 16;
+/// Words of counters before the per-pixel work records.
+const WORK_HEADER: u64 = crate::border::WORK_HEADER as u64;
 /// Words per pixel in the work buffer: surfaces tested, crossings, Γ evaluations.
-const WORK_PER_PIXEL: u64 = 3;
+const WORK_PER_PIXEL: u64 = crate::border::WORK_PER_PIXEL as u64;
 /// Margin of the binning, pixels: covers the f32 rounding of the projected corners (about
 /// 10⁻³ pixel at 2k pixels) with room to spare; the footprint is conservative by this much.
 const MARGIN_PX: f32 = 2.0;
@@ -321,7 +321,7 @@ impl ComputePass {
             for (i, g) in groups.iter().enumerate() {
                 pass.set_bind_group(i as u32, *g, if i == 0 { &[0] } else { &[] });
             }
-            let surface_groups = surface_count.div_ceil(64);
+            let surface_groups = surface_count.div_ceil(crate::border::BIN_GROUP);
             if surface_groups > 0 {
                 pass.set_pipeline(&self.bin_count);
                 pass.dispatch_workgroups(surface_groups, 1, 1);
@@ -360,7 +360,7 @@ impl ComputePass {
         let v = crate::target::read_words(context, work, self.work_words as usize)?;
         let pixels = width as usize * height as usize;
         let per_pixel = (self.work_words > WORK_HEADER).then(|| {
-            v[WORK_HEADER as usize..WORK_HEADER as usize + 3 * pixels]
+            v[WORK_HEADER as usize..WORK_HEADER as usize + WORK_PER_PIXEL as usize * pixels]
                 .chunks_exact(3)
                 .map(|c| [c[0], c[1], c[2]])
                 .collect()

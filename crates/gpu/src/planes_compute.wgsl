@@ -21,10 +21,9 @@
 // TILE and MAX_CROSSINGS (crossings kept per pixel and light; more are counted in work[2], the
 // walk then misses some) come from border.rs through the prelude.
 // Lit intervals of a walk: at most one per two crossings, plus one.
-const MAX_LIT: u32 = 33u;
+const MAX_LIT: u32 = MAX_CROSSINGS / 2u + 1u;
 // Header of `work`: [0] tile–surface pairs, [1] pairs dropped (list capacity), [2] pixel-light
 // walks with more than MAX_CROSSINGS crossings, [3] walks whose count went below 0.
-const WORK_HEADER: u32 = 16u;
 // The walk's count point stands this fraction of |OP| in front of P (crates/cpu analytic's
 // count point, scaled to f32: P's distance and the crossings carry ~1e-7 relative rounding,
 // and grazing incidence multiplies it). Measured on complex at 256 × 192 against the CPU
@@ -246,14 +245,14 @@ fn bin_surface(index: u32, fill: bool) {
     }
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(BIN_GROUP)
 fn cs_bin_count(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x < params.tiles.w {
         bin_surface(id.x, false);
     }
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(BIN_GROUP)
 fn cs_bin_fill(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x < params.tiles.w {
         bin_surface(id.x, true);
@@ -326,7 +325,7 @@ fn crossing(s: SurfaceTest, d: vec3<f32>) -> f32 {
     return select(x, -x, nd > 0.0);
 }
 
-@compute @workgroup_size(16, 16)
+@compute @workgroup_size(TILE, TILE)
 fn cs_shade(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(workgroup_id) wid: vec3<u32>,
@@ -444,7 +443,7 @@ fn cs_shade(
     if inside {
         textureStore(radiance, texel, vec4<f32>(total, 1.0));
         if params.lists.y == 1u {
-            let p = WORK_HEADER + 3u * (u32(texel.y) * width + u32(texel.x));
+            let p = WORK_HEADER + WORK_PER_PIXEL * (u32(texel.y) * width + u32(texel.x));
             atomicStore(&work[p], tested);
             atomicStore(&work[p + 1u], found_total);
             atomicStore(&work[p + 2u], gammas);

@@ -62,6 +62,13 @@ enum Command {
     /// Frame rate and per-stage GPU timings (the paper's Tables 1 and 2).
     Bench(bench::Args),
     /// Interactive window: the scene animated in real time with the GPU renderer.
+    ///
+    /// Tab or F2 shows the panel (GPU renderer only): each medium's kt, albedo, phase function,
+    /// g and ambient fog; each light's strength, colour, position, direction, cone and on/off;
+    /// shadow mode, evaluator, exposure, tone mapper, time, speed, pause and the resolution
+    /// scale; the field of view and "copy as scene-file TOML"; the five stages' times and a
+    /// frame-time graph; "save scene as…". Changes are drawn from the next frame; a value the
+    /// scene loader would refuse is refused with its message. H prints every key.
     View(view::Args),
 }
 

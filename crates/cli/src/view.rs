@@ -22,13 +22,24 @@
 //! `crepuscular render -o FILE` (tone-mapped sRGB PNG, or linear EXR), so a screenshot of a scene
 //! at time t from the scene camera matches `render --time t` of it.
 //!
+//! The panel (Tab or F2, GPU renderer only; [`panel`]) is an egui pass drawn into the surface
+//! texture after the tone map, in the surface's sRGB format; what it asks for is applied after
+//! the frame, scene values through [`edit::apply`], which checks them with the scene loader.
+//! Events it uses (a press or the wheel over it, keys while it has the keyboard) do not reach
+//! the camera. When only the panel changed, the last HDR frame is presented again, not
+//! rendered. `--screenshot-ui FILE` saves the window's image with the panel.
+//!
 //! The window-independent parts (camera controller, key and mouse mapping, clocks, the state
-//! the keys change) are the submodules, tested without a window.
+//! the keys change, the scene edits and the panel's model) are the submodules, tested without
+//! a window.
 
+mod blit;
 mod clock;
 mod cpu_view;
+mod edit;
 mod input;
 mod orbit;
+mod panel;
 mod state;
 
 use std::path::PathBuf;
@@ -46,7 +57,9 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use clock::{FrameMeter, StageMeter, TIME_STEP_S, TitleInfo};
+use edit::SceneSource;
 use input::{CONTROLS, action_for_key, movement_for_key, wheel_lines};
+use panel::{PanelModel, Request};
 use state::{Effect, ViewState, screenshot_path};
 
 /// Stage-5 mode (`--shadow-mode`).
@@ -123,6 +136,28 @@ pub struct Args {
     /// then one full frame when it stops.
     #[arg(long)]
     pub progressive: bool,
+    /// GPU renderer: render frames at this fraction of the window's size per axis (1/8 to 1;
+    /// the panel's resolution scale), stretched over the window.
+    #[arg(long, default_value_t = 1.0)]
+    pub resolution_scale: f64,
+    /// Open the panel (Tab or F2 toggles it; GPU renderer only) at start.
+    #[arg(long)]
+    pub panel: bool,
+    /// Save the last presented frame as the window shows it, the panel included, here on exit
+    /// (.png, 8-bit sRGB, read back from the window's surface format; GPU renderer only).
+    /// `--screenshot` never includes the panel.
+    #[arg(long, value_name = "FILE.png")]
+    pub screenshot_ui: Option<PathBuf>,
+    /// Apply a panel edit KEY=VALUE before the first frame, through the panel's path (for
+    /// tests; repeatable): `medium.kt=[0.2,0.2,0.2]`, `media[0].g=0.5`,
+    /// `lights[0].colour=[1,0.5,0]`, `lights[0].intensity=[..]`, `render.exposure=1.5`,
+    /// `camera.fov_y=40`, ...
+    #[arg(long, hide = true, value_name = "KEY=VALUE")]
+    pub apply: Vec<String>,
+    /// After the last `--frames` frame, save the edited scene here ("save scene as…" of the
+    /// panel; for tests).
+    #[arg(long, hide = true, value_name = "FILE.toml")]
+    pub save_as: Option<PathBuf>,
 }
 
 /// The renderer `view` uses when `--renderer` is not given (see [`Args::renderer`]), with the
@@ -144,6 +179,16 @@ fn default_renderer() -> (ViewRenderer, Option<String>) {
 pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(path) = &args.screenshot {
         cpu::image::FileFormat::from_path(path)?;
+    }
+    if let Some(path) = &args.screenshot_ui
+        && !path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        bail!(
+            "--screenshot-ui {}: the window's image is 8-bit sRGB, written as .png only",
+            path.display()
+        );
     }
     if !args.time.is_finite() {
         bail!("--time {} is not a finite number of seconds", args.time);
@@ -178,6 +223,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
     );
     state.time.paused = args.paused;
+    if !(args.resolution_scale.is_finite()
+        && (state::MIN_SCALE..=1.0).contains(&args.resolution_scale))
+    {
+        bail!(
+            "--resolution-scale {} is not within [{}, 1]",
+            args.resolution_scale,
+            state::MIN_SCALE
+        );
+    }
+    state.set_resolution_scale(args.resolution_scale);
+    let mut source = SceneSource::open(&args.scene);
+    for spec in &args.apply {
+        let edit = edit::parse_apply(spec).map_err(|e| anyhow!("--apply {spec}: {e}"))?;
+        edit::apply(&mut state, source.as_mut().ok(), &edit)
+            .map_err(|e| anyhow!("--apply {spec}: refused: {e}"))?;
+    }
     let event_loop = EventLoop::new().map_err(|err| {
         anyhow!(
             "cannot open a window, no display: {} (view needs an X11 or Wayland display; on a \
@@ -199,7 +260,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if renderer == ViewRenderer::Gpu && args.progressive {
         eprintln!("note: --progressive applies to the CPU renderer only");
     }
+    let model = PanelModel::new(&state.scene.name);
     let mut app = App {
+        panel_open: args.panel,
+        panel_repaint: false,
+        source,
+        model,
+        clock_origin: Instant::now(),
         renderer,
         cpu: None,
         state,
@@ -234,6 +301,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(path) = app.args.screenshot.clone() {
         app.save_screenshot(&path)?;
     }
+    if let Some(path) = app.args.screenshot_ui.clone() {
+        app.save_ui_screenshot(&path)?;
+    }
+    if let Some(path) = app.args.save_as.clone() {
+        app.save_scene_as(&path)
+            .map_err(|e| anyhow!("cannot save the scene as {}: {e}", path.display()))?;
+    }
     Ok(())
 }
 
@@ -246,6 +320,26 @@ struct Gpu {
     tonemap: ToneMapPass,
     /// The first uncaptured device error or device loss, reported by wgpu's callbacks.
     device_error: Arc<Mutex<Option<String>>>,
+    /// The panel's egui context, input state and renderer.
+    egui: EguiGpu,
+    /// Stretches a frame rendered below the window's size (the resolution scale) over it.
+    blit: blit::Blit,
+}
+
+/// egui on the window's device: drawn into the surface texture after the tone map.
+struct EguiGpu {
+    ctx: egui::Context,
+    winit: egui_winit::State,
+    renderer: egui_wgpu::Renderer,
+    /// The last panel drawn (for `--screenshot-ui`), with its screen.
+    last: Option<(Vec<egui::ClippedPrimitive>, egui_wgpu::ScreenDescriptor)>,
+}
+
+/// The panel's draw data of one frame.
+struct Overlay {
+    primitives: Vec<egui::ClippedPrimitive>,
+    textures: egui::TexturesDelta,
+    screen: egui_wgpu::ScreenDescriptor,
 }
 
 /// What the last rendered frame was, for screenshots.
@@ -259,6 +353,14 @@ struct LastFrame {
 }
 
 struct App {
+    /// Whether the panel is shown.
+    panel_open: bool,
+    /// The panel asked to be drawn again (hover, a click, an animation).
+    panel_repaint: bool,
+    /// The scene's editable TOML source, or why there is none.
+    source: Result<SceneSource, String>,
+    model: PanelModel,
+    clock_origin: Instant,
     renderer: ViewRenderer,
     /// The window's CPU renderer, when it is the one.
     cpu: Option<cpu_view::CpuView>,
@@ -434,6 +536,25 @@ impl App {
             });
         let renderer = gpu::Renderer::new(&context);
         let tonemap = ToneMapPass::new(&context, format);
+        let blit = blit::Blit::new(&context.device, format);
+        let ctx = egui::Context::default();
+        let egui = EguiGpu {
+            winit: egui_winit::State::new(
+                ctx.clone(),
+                egui::ViewportId::ROOT,
+                &window,
+                Some(window.scale_factor() as f32),
+                None,
+                Some(context.device.limits().max_texture_dimension_2d as usize),
+            ),
+            ctx,
+            renderer: egui_wgpu::Renderer::new(
+                &context.device,
+                format,
+                egui_wgpu::RendererOptions::default(),
+            ),
+            last: None,
+        };
         eprintln!(
             "view: {} on {}, surface {format:?} {}x{}",
             self.state.scene.name,
@@ -452,6 +573,8 @@ impl App {
             renderer,
             tonemap,
             device_error,
+            egui,
+            blit,
         });
         Ok(())
     }
@@ -539,6 +662,8 @@ impl App {
             }
             return Ok(true);
         }
+        let (overlay, requests) = self.panel_pass();
+        let window = self.window.as_ref().expect("window opened before redraw");
         let gpu = self.gpu.as_mut().expect("gpu opened before redraw");
         let presentable = inner.width > 0 && inner.height > 0 && !self.occluded;
         if presentable && (gpu.config.width, gpu.config.height) != (inner.width, inner.height) {
@@ -547,9 +672,23 @@ impl App {
             gpu.surface.configure(&gpu.context.device, &gpu.config);
         }
         if !presentable && !fixed_steps {
+            present(gpu, window, None, overlay)?;
             return Ok(false);
         }
-        let (width, height) = (gpu.config.width, gpu.config.height);
+        let (width, height) = self.state.render_size(gpu.config.width, gpu.config.height);
+        // Only the panel changed: present the last frame's HDR target with the new panel.
+        if !fixed_steps
+            && !self.state.needs_redraw()
+            && let Some(last) = self
+                .last_frame
+                .as_ref()
+                .filter(|l| (l.width, l.height) == (width, height))
+        {
+            let tone_mapping = last.tone_mapping;
+            present(gpu, window, presentable.then_some(&tone_mapping), overlay)?;
+            self.apply_requests(requests);
+            return Ok(false);
+        }
         let frame = self.state.frame(width, height);
         let stats = loop {
             let stats = gpu
@@ -583,12 +722,18 @@ impl App {
                 stats.pixel_overflow
             );
         }
-        if presentable {
-            present(gpu, window, &frame.tone_mapping)?;
-        }
+        present(
+            gpu,
+            window,
+            presentable.then_some(&frame.tone_mapping),
+            overlay,
+        )?;
         if let Some(message) = self.device_error() {
             bail!("{message}");
         }
+        let now = self.clock_origin.elapsed().as_secs_f64();
+        self.model.record(now, stats.frame_ms, Some(&stats));
+        self.apply_requests(requests);
         self.state.drawn();
         self.last_frame = Some(LastFrame {
             width,
@@ -624,6 +769,245 @@ impl App {
             }
         }
         Ok(true)
+    }
+
+    /// Runs the panel's egui pass (when it is open on the GPU renderer): its draw data and
+    /// what the user asked for.
+    fn panel_pass(&mut self) -> (Option<Overlay>, Vec<Request>) {
+        let (Some(gpu), Some(window)) = (self.gpu.as_mut(), self.window.as_ref()) else {
+            return (None, Vec::new());
+        };
+        if !self.panel_open {
+            return (None, Vec::new());
+        }
+        let input = gpu.egui.winit.take_egui_input(window);
+        let (state, model) = (&self.state, &mut self.model);
+        let source = self.source.as_ref().map_err(String::as_str);
+        let mut requests = Vec::new();
+        let output = gpu.egui.ctx.run_ui(input, |ui| {
+            requests = panel::ui(ui, state, source, model);
+        });
+        self.panel_repaint = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_some_and(|v| v.repaint_delay.is_zero());
+        gpu.egui
+            .winit
+            .handle_platform_output(window, output.platform_output);
+        let primitives = gpu
+            .egui
+            .ctx
+            .tessellate(output.shapes, output.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [gpu.config.width, gpu.config.height],
+            pixels_per_point: output.pixels_per_point,
+        };
+        let overlay = Overlay {
+            primitives,
+            textures: output.textures_delta,
+            screen,
+        };
+        (Some(overlay), requests)
+    }
+
+    /// Applies the panel's requests; they are drawn from the next frame on.
+    fn apply_requests(&mut self, requests: Vec<Request>) {
+        for request in requests {
+            self.state.invalidate();
+            match request {
+                Request::Edit(edit) => {
+                    match edit::apply(&mut self.state, self.source.as_mut().ok(), &edit) {
+                        Ok(()) => self.model.message = None,
+                        Err(message) => self.model.message = Some((message, true)),
+                    }
+                }
+                Request::ShadowMode(mode) => self.state.shadow_mode = mode,
+                Request::Method(method) => self.state.method = method,
+                Request::Paused(paused) => self.state.time.paused = paused,
+                Request::Time(t) => self.state.time.set_time(t),
+                Request::Scale(scale) => self.state.set_resolution_scale(scale),
+                Request::Speed(speed) => {
+                    if speed.is_finite() {
+                        self.state.time.speed = speed;
+                    }
+                }
+                Request::CopyCamera => {
+                    let text = self.camera_text();
+                    println!("{text}");
+                    if let Some(gpu) = self.gpu.as_ref() {
+                        gpu.egui.ctx.copy_text(text);
+                    }
+                    self.model.message = Some(("camera copied (and printed)".to_string(), false));
+                }
+                Request::SaveAs(path) => {
+                    self.model.message = Some(match self.save_scene_as(&path) {
+                        Ok(()) => (format!("saved {}", path.display()), false),
+                        Err(e) => (format!("not saved: {e}"), true),
+                    });
+                }
+            }
+        }
+        self.update_title();
+    }
+
+    /// The camera as a scene-file `[camera]` table, with a comment saying whose (the C key).
+    fn camera_text(&self) -> String {
+        let (w, h) = self.window_size();
+        let camera = self.state.frame(w, h).camera;
+        let whose = if self.state.camera.is_free() {
+            "the viewer's"
+        } else {
+            "the scene's"
+        };
+        format!(
+            "# {whose} camera at t = {:.3} s\n{}",
+            self.state.time.time,
+            orbit::camera_toml(&camera)
+        )
+    }
+
+    /// "Save scene as…": the edited scene as a TOML file the loader reads back to the frame
+    /// shown ([`SceneSource::saved_text`]).
+    fn save_scene_as(&self, path: &std::path::Path) -> Result<(), String> {
+        let source = self.source.as_ref().map_err(String::clone)?;
+        if path.as_os_str().is_empty() {
+            return Err("no file name given".into());
+        }
+        let (w, h) = self.window_size();
+        let camera = self.state.frame(w, h).camera;
+        let free = self.state.camera.is_free().then_some(&camera);
+        let text = source.saved_text(self.state.exposure, self.state.lights_on(), free, path)?;
+        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        eprintln!("wrote {} (the edited scene)", path.display());
+        Ok(())
+    }
+
+    /// `--screenshot-ui`: the last frame as the window shows it (tone-mapped, with the panel
+    /// when open), drawn again into an offscreen texture of the surface's format and read back.
+    fn save_ui_screenshot(&mut self, path: &std::path::Path) -> anyhow::Result<()> {
+        let (Some(gpu), Some(last)) = (self.gpu.as_mut(), self.last_frame.as_ref()) else {
+            bail!(
+                "--screenshot-ui {}: needs the GPU renderer and a presented frame",
+                path.display()
+            );
+        };
+        let (width, height) = (gpu.config.width, gpu.config.height);
+        let tone_mapping = last.tone_mapping;
+        let format = gpu.config.format;
+        let device = &gpu.context.device;
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("view ui screenshot"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("view ui screenshot"),
+        });
+        encode_scene(gpu, &mut encoder, &tone_mapping, &view, (width, height))?;
+        let mut uploads = Vec::new();
+        if self.panel_open
+            && let Some((primitives, screen)) = gpu.egui.last.take()
+        {
+            uploads = encode_panel(
+                &gpu.context,
+                &mut gpu.egui,
+                &mut encoder,
+                &view,
+                &primitives,
+                &screen,
+            );
+            gpu.egui.last = Some((primitives, screen));
+        }
+        let padded = (4 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let staging = gpu.context.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("view ui screenshot staging"),
+            size: u64::from(padded) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &staging,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(height),
+                },
+            },
+            texture.size(),
+        );
+        gpu.context
+            .queue
+            .submit(uploads.into_iter().chain([encoder.finish()]));
+        let slice = staging.slice(..);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |result| {
+            let _ = sender.send(result);
+        });
+        gpu.context
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow!("reading the window's image back: {e}"))?;
+        receiver
+            .recv()
+            .map_err(|e| anyhow!("reading the window's image back: {e}"))?
+            .map_err(|e| anyhow!("reading the window's image back: {e}"))?;
+        let bytes = slice
+            .get_mapped_range()
+            .map_err(|e| anyhow!("reading the window's image back: {e}"))?
+            .to_vec();
+        staging.unmap();
+        let bgra = matches!(
+            format,
+            wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+        );
+        let mut rgb = Vec::with_capacity(3 * (width * height) as usize);
+        for row in bytes.chunks_exact(padded as usize) {
+            for px in row[..4 * width as usize].chunks_exact(4) {
+                if bgra {
+                    rgb.extend([px[2], px[1], px[0]]);
+                } else {
+                    rgb.extend([px[0], px[1], px[2]]);
+                }
+            }
+        }
+        image::save_buffer(path, &rgb, width, height, image::ExtendedColorType::Rgb8)
+            .with_context(|| format!("writing {}", path.display()))?;
+        let panel = match (self.panel_open, self.model.rect, gpu.egui.last.as_ref()) {
+            (true, Some(rect), Some((_, screen))) => {
+                let ppp = screen.pixels_per_point;
+                format!(
+                    "panel at x {:.0}..{:.0}, y {:.0}..{:.0} px",
+                    rect.left() * ppp,
+                    rect.right() * ppp,
+                    rect.top() * ppp,
+                    rect.bottom() * ppp
+                )
+            }
+            _ => "no panel".to_string(),
+        };
+        eprintln!(
+            "wrote {} ({width}x{height}, the window's image, {panel})",
+            path.display()
+        );
+        Ok(())
     }
 
     fn update_title(&self) {
@@ -731,24 +1115,24 @@ impl App {
         else {
             return;
         };
+        if action == input::Action::TogglePanel {
+            if self.gpu.is_some() {
+                self.panel_open = !self.panel_open;
+                self.panel_repaint = true;
+                self.state.invalidate();
+            } else {
+                println!(
+                    "the panel needs the GPU renderer (view --renderer gpu); the CPU renderer's \
+                     window is drawn without a GPU device, so it has none"
+                );
+            }
+            return;
+        }
         match self.state.apply(action) {
             Effect::None => self.update_title(),
             Effect::Quit => event_loop.exit(),
             Effect::Help => println!("{CONTROLS}"),
-            Effect::PrintCamera => {
-                let (w, h) = self.window_size();
-                let camera = self.state.frame(w, h).camera;
-                let whose = if self.state.camera.is_free() {
-                    "the viewer's"
-                } else {
-                    "the scene's"
-                };
-                println!(
-                    "# {whose} camera at t = {:.3} s\n{}",
-                    self.state.time.time,
-                    orbit::camera_toml(&camera)
-                );
-            }
+            Effect::PrintCamera => println!("{}", self.camera_text()),
             Effect::Screenshot => {
                 let path = screenshot_path(
                     self.args.screenshot.as_deref(),
@@ -763,12 +1147,113 @@ impl App {
     }
 }
 
-/// Tone-maps the renderer's HDR target into the next surface texture and presents it,
-/// re-configuring or re-creating the surface when the window system asks.
+/// Tone-maps with `tone_mapping` and presents (with the panel's `overlay` drawn over it); with
+/// `None`, presents nothing but still applies the panel's texture changes, which egui hands
+/// over once.
 fn present(
     gpu: &mut Gpu,
     window: &Arc<Window>,
+    tone_mapping: Option<&scene::ToneMapping>,
+    overlay: Option<Overlay>,
+) -> anyhow::Result<()> {
+    if let Some(o) = overlay.as_ref() {
+        for (id, deltas) in &o.textures.set {
+            for delta in deltas {
+                gpu.egui.renderer.update_texture(
+                    &gpu.context.device,
+                    &gpu.context.queue,
+                    *id,
+                    delta,
+                );
+            }
+        }
+    }
+    let result = match tone_mapping {
+        Some(tone_mapping) => present_frame(gpu, window, tone_mapping, overlay.as_ref()),
+        None => Ok(()),
+    };
+    if let Some(mut o) = overlay {
+        for id in &o.textures.free {
+            gpu.egui.renderer.free_texture(id);
+        }
+        o.textures.clear();
+        gpu.egui.last = Some((o.primitives, o.screen));
+    }
+    result
+}
+
+/// Tone-maps the renderer's HDR target into `target`, of `target_size`: directly when they
+/// are the same size, else into an intermediate of the HDR target's size, stretched over
+/// `target` (the resolution scale).
+fn encode_scene(
+    gpu: &mut Gpu,
+    encoder: &mut wgpu::CommandEncoder,
     tone_mapping: &scene::ToneMapping,
+    target: &wgpu::TextureView,
+    target_size: (u32, u32),
+) -> anyhow::Result<()> {
+    let hdr = gpu
+        .renderer
+        .hdr_target()
+        .ok_or_else(|| anyhow!("the renderer has no HDR target after a frame"))?;
+    if (hdr.width, hdr.height) == target_size {
+        gpu.tonemap
+            .encode(&gpu.context, encoder, tone_mapping, &hdr.view, target);
+        return Ok(());
+    }
+    let scaled = gpu
+        .blit
+        .intermediate(&gpu.context.device, (hdr.width, hdr.height));
+    gpu.tonemap
+        .encode(&gpu.context, encoder, tone_mapping, &hdr.view, &scaled);
+    gpu.blit
+        .encode(&gpu.context.device, encoder, &scaled, target);
+    Ok(())
+}
+
+/// Draws the panel's `primitives` over `view` (after the tone map: `LoadOp::Load`) and
+/// returns the command buffers egui-wgpu's uploads need submitted before `encoder`.
+fn encode_panel(
+    context: &GpuContext,
+    egui: &mut EguiGpu,
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    primitives: &[egui::ClippedPrimitive],
+    screen: &egui_wgpu::ScreenDescriptor,
+) -> Vec<wgpu::CommandBuffer> {
+    let uploads =
+        egui.renderer
+            .update_buffers(&context.device, &context.queue, encoder, primitives, screen);
+    let mut pass = encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("view panel"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
+        .forget_lifetime();
+    egui.renderer.render(&mut pass, primitives, screen);
+    drop(pass);
+    uploads
+}
+
+/// Tone-maps the renderer's HDR target into the next surface texture, draws the panel over it
+/// and presents it, re-configuring or re-creating the surface when the window system asks.
+fn present_frame(
+    gpu: &mut Gpu,
+    window: &Arc<Window>,
+    tone_mapping: &scene::ToneMapping,
+    overlay: Option<&Overlay>,
 ) -> anyhow::Result<()> {
     let (texture, reconfigure) = match gpu.surface.get_current_texture() {
         wgpu::CurrentSurfaceTexture::Success(texture) => (texture, false),
@@ -797,10 +1282,6 @@ fn present(
             bail!("the window's surface refused to give a texture (a wgpu validation error)")
         }
     };
-    let hdr = gpu
-        .renderer
-        .hdr_target()
-        .ok_or_else(|| anyhow!("the renderer has no HDR target after a frame"))?;
     let view = texture
         .texture
         .create_view(&wgpu::TextureViewDescriptor::default());
@@ -810,9 +1291,22 @@ fn present(
         .create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("view tonemap to surface"),
         });
-    gpu.tonemap
-        .encode(&gpu.context, &mut encoder, tone_mapping, &hdr.view, &view);
-    gpu.context.queue.submit([encoder.finish()]);
+    let size = (gpu.config.width, gpu.config.height);
+    encode_scene(gpu, &mut encoder, tone_mapping, &view, size)?;
+    let uploads = match overlay {
+        Some(o) => encode_panel(
+            &gpu.context,
+            &mut gpu.egui,
+            &mut encoder,
+            &view,
+            &o.primitives,
+            &o.screen,
+        ),
+        None => Vec::new(),
+    };
+    gpu.context
+        .queue
+        .submit(uploads.into_iter().chain([encoder.finish()]));
     gpu.context.queue.present(texture);
     if reconfigure {
         gpu.surface.configure(&gpu.context.device, &gpu.config);
@@ -831,6 +1325,19 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        // The open panel sees every event first; what it uses does not reach the camera.
+        let mut panel_took = false;
+        let mut panel_keys = false;
+        if self.panel_open
+            && let (Some(gpu), Some(window)) = (self.gpu.as_mut(), self.window.as_ref())
+        {
+            let response = gpu.egui.winit.on_window_event(window, &event);
+            panel_took = response.consumed;
+            panel_keys = gpu.egui.ctx.egui_wants_keyboard_input();
+            if response.repaint {
+                self.panel_repaint = true;
+            }
+        }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => self.resize(size),
@@ -846,12 +1353,19 @@ impl ApplicationHandler for App {
             WindowEvent::ModifiersChanged(modifiers) => {
                 self.shift = modifiers.state().shift_key();
             }
-            WindowEvent::KeyboardInput { event, .. } => self.key(event_loop, &event),
+            // Keys go to a focused text field or value of the panel, not to the viewer.
+            WindowEvent::KeyboardInput { event, .. } if !panel_keys => self.key(event_loop, &event),
             WindowEvent::MouseInput { state, button, .. } => {
-                self.state
-                    .drag
-                    .button(button, state == ElementState::Pressed, self.shift);
+                let pressed = state == ElementState::Pressed;
+                // A press on the panel starts no drag; a release always ends one.
+                if !(pressed && panel_took) {
+                    self.state.drag.button(button, pressed, self.shift);
+                }
             }
+            WindowEvent::CursorMoved { position, .. } if panel_took => {
+                self.state.drag.moved(position.x, position.y);
+            }
+            WindowEvent::MouseWheel { .. } if panel_took => {}
             WindowEvent::CursorMoved { position, .. } => {
                 if let Some((kind, dx, dy)) = self.state.drag.moved(position.x, position.y) {
                     let height = self.window_size().1;
@@ -885,7 +1399,7 @@ impl ApplicationHandler for App {
         // nothing changes; an occluded window waits for the event that uncovers it.
         let wanted = match self.cpu.as_ref() {
             Some(view) => !self.occluded && (self.cpu_changing() || view.owes_full),
-            None => self.state.needs_redraw(),
+            None => self.state.needs_redraw() || (self.panel_open && self.panel_repaint),
         };
         if self.args.frames.is_some() || wanted {
             window.request_redraw();

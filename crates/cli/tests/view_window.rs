@@ -367,3 +367,226 @@ fn view_draws_with_the_cpu_renderer_without_a_gpu() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The panel's parameter path (`view --apply KEY=VALUE`, the function the panel calls) gives
+/// the same image as `render` of a scene file holding that value: for kt, g, a light's colour
+/// and the exposure. The kt run also saves the edited scene ("save scene as…"), whose
+/// `render` is the same image again.
+#[test]
+fn panel_edits_match_render_of_the_edited_file() {
+    if gpu::test_context().is_none() {
+        return;
+    }
+    let Some(display) = display() else {
+        return;
+    };
+    let dir = temp_dir("view-edits");
+    let scene = dir.join("sliding-sphere.toml");
+    std::fs::write(&scene, ANIMATED_SCENE).unwrap();
+    let unedited = render(&scene, "0.5", &dir.join("unedited.png"));
+    let cases = [
+        (
+            "kt",
+            "medium.kt=[0.2, 0.15, 0.05]",
+            ANIMATED_SCENE.replace("kt = [0.1, 0.1, 0.1]", "kt = [0.2, 0.15, 0.05]"),
+        ),
+        (
+            "g",
+            "medium.g=0.6",
+            ANIMATED_SCENE.replace(
+                "phase = \"isotropic\"",
+                "phase = \"henyey-greenstein\"\ng = 0.6",
+            ),
+        ),
+        (
+            "colour",
+            "lights[0].colour=[1.0, 0.5, 0.25]",
+            ANIMATED_SCENE.replace(
+                "intensity = [90.0, 90.0, 90.0]",
+                "intensity = [90.0, 45.0, 22.5]",
+            ),
+        ),
+        (
+            "exposure",
+            "render.exposure=1.5",
+            format!("{ANIMATED_SCENE}\n[render]\nexposure = 1.5\n"),
+        ),
+    ];
+    for (label, spec, text) in cases {
+        assert_ne!(text, ANIMATED_SCENE, "{label}: the replacement applies");
+        let file = dir.join(format!("{label}.toml"));
+        std::fs::write(&file, &text).unwrap();
+        let expected = render(&file, "0.5", &dir.join(format!("{label}-render.png")));
+        // Each edit shows: far more than the one-step tolerance below.
+        assert!(
+            max_step(&expected, &unedited) > 8,
+            "{label}: the edit changes the image"
+        );
+        let shot = dir.join(format!("{label}-view.png"));
+        let saved = dir.join(format!("{label}-saved.toml"));
+        let mut args = vec![scene.to_str().unwrap(), "--size", SIZE, "--time", "0.5"];
+        args.extend(["--paused", "--frames", "2", "--apply", spec]);
+        args.extend(["--screenshot", shot.to_str().unwrap()]);
+        if label == "kt" {
+            args.extend(["--save-as", saved.to_str().unwrap()]);
+        }
+        let output = view(&display, &args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{label}: view failed: {stderr}");
+        // One 8-bit step: the atomics' order, as in the test above.
+        let step = max_step(&rgb(&shot), &expected);
+        assert!(
+            step <= 1,
+            "{label}: view --apply differs from render by {step} steps"
+        );
+        if label == "kt" {
+            let again = render(&saved, "0.5", &dir.join("saved-render.png"));
+            let step = max_step(&again, &expected);
+            assert!(step <= 1, "the saved scene renders {step} steps away");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A value the scene loader refuses is refused on the panel's path with the loader's own
+/// message (checked before any window opens, so no display is needed).
+#[test]
+fn panel_refuses_invalid_values_with_the_loaders_message() {
+    let dir = temp_dir("view-refuse");
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        ANIMATED_SCENE.replace("albedo = [1.0, 1.0, 1.0]", "albedo = [1.5, 1.0, 1.0]"),
+    )
+    .unwrap();
+    let loader = exe()
+        .arg("render")
+        .arg(&bad)
+        .args(["--renderer", "cpu", "-o"])
+        .arg(dir.join("x.png"))
+        .output()
+        .expect("run crepuscular render");
+    let loader_err = String::from_utf8_lossy(&loader.stderr);
+    let message = "medium.albedo[0]: albedo must be within [0, 1] (got 1.5)";
+    assert!(!loader.status.success());
+    assert!(loader_err.contains(message), "{loader_err}");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, ANIMATED_SCENE).unwrap();
+    for (spec, message) in [
+        ("medium.albedo=[1.5, 1.0, 1.0]", message),
+        (
+            "medium.g=1.0",
+            "medium.g: Henyey-Greenstein asymmetry must satisfy |g| < 1 (got 1)",
+        ),
+    ] {
+        let output = exe()
+            .arg("view")
+            .arg(&scene)
+            .args(["--frames", "1", "--apply", spec])
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .expect("run crepuscular view");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{spec} was accepted");
+        assert!(stderr.contains(&format!("refused: {message}")), "{stderr}");
+        assert!(
+            !stderr.contains("no display"),
+            "refused before the window: {stderr}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// With the panel open, the window's image (`--screenshot-ui`) differs from the scene-only
+/// screenshot in the panel's region only, and its scene region is `render`'s image.
+#[test]
+fn panel_is_drawn_over_its_region_only_and_not_in_screenshots() {
+    if gpu::test_context().is_none() {
+        return;
+    }
+    let Some(display) = display() else {
+        return;
+    };
+    let dir = temp_dir("view-panel");
+    let scene = dir.join("sliding-sphere.toml");
+    std::fs::write(&scene, ANIMATED_SCENE).unwrap();
+    // Wider than the panel (300 px at one pixel per point, as under Xvfb).
+    let size = "400x90";
+    let rendered = exe()
+        .arg("render")
+        .arg(&scene)
+        .args(["--renderer", "gpu", "--size", size, "--time", "0.5", "-o"])
+        .arg(dir.join("render.png"))
+        .env("WGPU_BACKEND", "vulkan")
+        .output()
+        .expect("run crepuscular render");
+    assert!(rendered.status.success());
+    let expected = rgb(&dir.join("render.png"));
+    let (shot, ui) = (dir.join("scene.png"), dir.join("ui.png"));
+    let output = view(
+        &display,
+        &[
+            scene.to_str().unwrap(),
+            "--size",
+            size,
+            "--time",
+            "0.5",
+            "--paused",
+            "--frames",
+            "2",
+            "--panel",
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--screenshot-ui",
+            ui.to_str().unwrap(),
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "view failed: {stderr}");
+    let right = stderr
+        .lines()
+        .find_map(|l| l.split("panel at x 0..").nth(1))
+        .and_then(|rest| rest.split(',').next())
+        .and_then(|n| n.parse::<u32>().ok())
+        .unwrap_or_else(|| panic!("no panel region in: {stderr}"));
+    assert!(
+        (250..=350).contains(&right),
+        "panel right edge {right}: {stderr}"
+    );
+    let (scene_only, with_panel) = (rgb(&shot), rgb(&ui));
+    assert_eq!(scene_only.dimensions(), (400, 90));
+    assert_eq!(with_panel.dimensions(), (400, 90));
+    // The scene-only screenshot is render's image (one step: the atomics' order).
+    assert!(max_step(&scene_only, &expected) <= 1);
+    let mut panel_changed = 0u32;
+    let (mut sum, mut n, mut worst) = (0.0f64, 0u32, 0u8);
+    for (x, y, p) in with_panel.enumerate_pixels() {
+        let q = scene_only.get_pixel(x, y);
+        let r = expected.get_pixel(x, y);
+        if x < right {
+            panel_changed += u32::from(p != q);
+        } else {
+            for c in 0..3 {
+                let d = p.0[c].abs_diff(r.0[c]);
+                worst = worst.max(d);
+                sum += f64::from(d) / 255.0;
+                n += 1;
+            }
+        }
+    }
+    assert!(
+        panel_changed > 1000,
+        "the panel covers its region: {panel_changed} pixels changed"
+    );
+    // Outside the panel the window shows the GPU tone map of the same HDR image that
+    // `render` encodes on the CPU: the two round to 8 bits independently, so a channel may
+    // differ by one step; the mean difference over the region stays below 1e-3.
+    let mean = sum / f64::from(n.max(1));
+    assert!(
+        worst <= 1,
+        "scene region differs from render by {worst} steps"
+    );
+    assert!(mean <= 1e-3, "scene region mean difference {mean:e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

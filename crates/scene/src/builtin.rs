@@ -115,3 +115,18 @@ pub fn load(name: &str) -> Result<Scene, SceneError> {
     scene.source = None;
     Ok(scene)
 }
+
+/// Loads `text` as the TOML of built-in scene `name`, its mesh files from the embedded ones
+/// (an edited built-in scene: the viewer's panel). Errors name the file as
+/// `<builtin>/scenes/NAME.toml`, as [`load`] does.
+pub fn load_source(name: &str, text: &str) -> Result<Scene, SceneError> {
+    let path = PathBuf::from(format!("<builtin>/scenes/{name}.toml"));
+    let mut scene = scene_from_toml(
+        text,
+        &path,
+        Assets::Embedded(FILES),
+        &crate::Limits::default(),
+    )?;
+    scene.source = None;
+    Ok(scene)
+}

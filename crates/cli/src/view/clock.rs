@@ -30,6 +30,8 @@ pub struct TimeControl {
     pub paused: bool,
     /// Length of the animation, seconds; > 0 loops the time, 0 does not.
     pub duration: f64,
+    /// Scene seconds per real second (the panel's time speed), default 1.
+    pub speed: f64,
 }
 
 impl TimeControl {
@@ -45,6 +47,7 @@ impl TimeControl {
             time: 0.0,
             paused: false,
             duration,
+            speed: 1.0,
         };
         control.set(start);
         control
@@ -64,8 +67,23 @@ impl TimeControl {
     /// Advances by `seconds` of real time unless paused.
     pub fn advance(&mut self, seconds: f64) {
         if !self.paused {
-            self.set(self.time + seconds);
+            self.set(self.time + seconds * self.speed);
         }
+    }
+
+    /// Sets the time to `t` seconds (wrapped into the loop; ignored when not finite).
+    pub fn set_time(&mut self, t: f64) {
+        self.set(t);
+    }
+
+    /// A new animation length (an edited scene), the time wrapped into it.
+    pub fn set_duration(&mut self, duration: f64) {
+        self.duration = if duration.is_finite() && duration > 0.0 {
+            duration
+        } else {
+            0.0
+        };
+        self.set(self.time);
     }
 
     /// Steps by `steps` × [`TIME_STEP_S`], paused or not.

@@ -30,6 +30,8 @@ pub enum Action {
     PrintCamera,
     /// P: save a screenshot.
     Screenshot,
+    /// Tab or F2: show or hide the panel.
+    TogglePanel,
     /// H or F1: print the controls.
     Help,
     /// Esc or Q: quit.
@@ -51,6 +53,8 @@ controls:
   R                  reset camera (follow the scene's camera again)
   C                  print the camera as a scene-file [camera] table
   P                  save a screenshot (the --screenshot path, else view-NNN.png)
+  Tab / F2           show / hide the panel (media, lights, render settings, camera,
+                     stage times, save scene as...; GPU renderer only)
   H / F1             print these controls
   Esc / Q            quit";
 
@@ -67,6 +71,7 @@ pub fn action_for_key(logical: &Key, physical: PhysicalKey, repeat: bool) -> Opt
         Key::Named(NamedKey::ArrowRight) => Action::StepTime(1),
         Key::Named(NamedKey::Escape) => Action::Quit,
         Key::Named(NamedKey::F1) => Action::Help,
+        Key::Named(NamedKey::Tab | NamedKey::F2) => Action::TogglePanel,
         Key::Character(c) => match c.as_str() {
             "m" | "M" => Action::ToggleShadowMode,
             "e" | "E" => Action::ToggleEvaluator,
@@ -238,6 +243,14 @@ mod tests {
         assert_eq!(action_for_key(&ch("x"), OTHER, false), None);
         assert_eq!(
             action_for_key(&Key::Named(NamedKey::Tab), OTHER, false),
+            Some(Action::TogglePanel)
+        );
+        assert_eq!(
+            action_for_key(&Key::Named(NamedKey::F2), OTHER, false),
+            Some(Action::TogglePanel)
+        );
+        assert_eq!(
+            action_for_key(&Key::Named(NamedKey::F3), OTHER, false),
             None
         );
     }
@@ -253,6 +266,7 @@ mod tests {
             "R ",
             "Esc / Q",
             "W A S D",
+            "Tab / F2",
         ] {
             assert!(CONTROLS.contains(key), "{key}");
         }

@@ -204,6 +204,13 @@ impl ViewCamera {
         self.orbit = None;
     }
 
+    /// Sets the orbit camera's field of view (the scene's camera is edited in the scene).
+    pub fn set_fov_y(&mut self, fov_y_deg: f64) {
+        if let Some(o) = self.orbit.as_mut() {
+            o.fov_y_deg = fov_y_deg;
+        }
+    }
+
     /// The camera to render a `width` × `height` image with: the user's orbit when free (or the
     /// scene camera should the orbit fail to make one), otherwise `scene_camera`.
     pub fn camera(&self, scene_camera: &Camera, width: u32, height: u32) -> Camera {

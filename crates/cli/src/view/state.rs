@@ -13,6 +13,9 @@ use super::clock::TimeControl;
 use super::input::{Action, Drag, DragKind, HeldMovement};
 use super::orbit::ViewCamera;
 
+/// The smallest resolution scale.
+pub const MIN_SCALE: f64 = 0.125;
+
 /// What the window code must do after an action.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Effect {
@@ -49,6 +52,11 @@ pub struct ViewState {
     pub exposure: f64,
     /// Crossing-list nodes per pixel asked of the renderer (exact mode); grows on overflow.
     pub nodes_per_pixel: u32,
+    /// The GPU renderer's resolution scale (the panel's), in [`MIN_SCALE`, 1]: frames are
+    /// rendered at this fraction of the window's size per axis and stretched over it.
+    pub resolution_scale: f64,
+    /// Which lights are on (the panel's switches); an off light is left out of the frame.
+    lights_on: Vec<bool>,
     dirty: bool,
 }
 
@@ -60,6 +68,7 @@ impl ViewState {
         shadow_mode: ShadowMode,
         method: GpuMethod,
     ) -> ViewState {
+        let lights = scene.lights.len();
         ViewState {
             time: TimeControl::new(start, scene.duration),
             exposure: scene.tone_mapping.exposure,
@@ -70,8 +79,48 @@ impl ViewState {
             shadow_mode,
             method,
             nodes_per_pixel: RenderOptions::default().nodes_per_pixel,
+            resolution_scale: 1.0,
+            lights_on: vec![true; lights],
             dirty: true,
         }
+    }
+
+    /// Replaces the scene by an edited one (the panel, [`super::edit::apply`]): the time keeps
+    /// running over its animation, the light switches are kept for the lights that remain.
+    pub fn replace_scene(&mut self, scene: scene::Scene) {
+        self.lights_on.resize(scene.lights.len(), true);
+        self.time.set_duration(scene.duration);
+        self.scene = scene;
+        self.dirty = true;
+    }
+
+    /// Sets the resolution scale, clamped to [`MIN_SCALE`, 1] (not finite: unchanged).
+    pub fn set_resolution_scale(&mut self, scale: f64) {
+        if scale.is_finite() {
+            self.resolution_scale = scale.clamp(MIN_SCALE, 1.0);
+            self.dirty = true;
+        }
+    }
+
+    /// The size frames are rendered at in a `width` × `height` window: the resolution scale
+    /// of it, rounded, at least 1 × 1.
+    pub fn render_size(&self, width: u32, height: u32) -> (u32, u32) {
+        let scaled =
+            |n: u32| ((f64::from(n) * self.resolution_scale).round() as u32).clamp(1, n.max(1));
+        (scaled(width), scaled(height))
+    }
+
+    /// Switches light `i` on or off (no effect for a light that does not exist).
+    pub fn set_light_on(&mut self, i: usize, on: bool) {
+        if let Some(slot) = self.lights_on.get_mut(i) {
+            *slot = on;
+            self.dirty = true;
+        }
+    }
+
+    /// Which lights are on, in scene order.
+    pub fn lights_on(&self) -> &[bool] {
+        &self.lights_on
     }
 
     /// The scene's own camera at the current time.
@@ -103,6 +152,8 @@ impl ViewState {
             Action::PrintCamera => return Effect::PrintCamera,
             Action::Screenshot => return Effect::Screenshot,
             Action::Help => return Effect::Help,
+            // The window code toggles the panel.
+            Action::TogglePanel => {}
             Action::Quit => return Effect::Quit,
         }
         Effect::None
@@ -165,6 +216,10 @@ impl ViewState {
     /// current camera, with the current exposure.
     pub fn frame(&self, width: u32, height: u32) -> scene::Frame {
         let mut frame = self.scene.frame(self.time.time);
+        if self.lights_on.contains(&false) {
+            let mut on = self.lights_on.iter();
+            frame.lights.retain(|_| on.next().copied().unwrap_or(true));
+        }
         frame.camera = self.camera.camera(&frame.camera, width, height);
         frame.tone_mapping.exposure = self.exposure;
         frame
@@ -278,6 +333,21 @@ mod tests {
         s.drawn();
         s.apply(Action::StepTime(1));
         assert!(s.needs_redraw(), "a step is drawn");
+    }
+
+    #[test]
+    fn resolution_scale_is_clamped_and_rounds_the_size() {
+        let mut s = state();
+        assert_eq!(s.render_size(800, 600), (800, 600));
+        s.set_resolution_scale(0.5);
+        assert_eq!(s.render_size(801, 600), (401, 300));
+        s.set_resolution_scale(0.0);
+        assert_eq!(s.resolution_scale, MIN_SCALE);
+        assert_eq!(s.render_size(4, 4), (1, 1));
+        s.set_resolution_scale(f64::NAN);
+        assert_eq!(s.resolution_scale, MIN_SCALE);
+        s.set_resolution_scale(3.0);
+        assert_eq!(s.render_size(80, 60), (80, 60));
     }
 
     #[test]

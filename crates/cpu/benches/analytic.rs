@@ -4,6 +4,9 @@
 //!
 //! `cargo bench -p crepuscular-cpu --bench analytic`
 
+// criterion_group! defines a public function without documentation.
+#![allow(missing_docs)]
+
 use crepuscular_cpu::{AnalyticOptions, World};
 use criterion::{Criterion, criterion_group, criterion_main};
 

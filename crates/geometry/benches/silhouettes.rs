@@ -7,6 +7,9 @@
 //!
 //! Run: `cargo bench -p crepuscular-geometry --bench silhouettes`.
 
+// criterion_group! defines a public function without documentation.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::path::PathBuf;
 

@@ -8,6 +8,9 @@
 //! Run: `cargo bench -p crepuscular-gpu --bench frame_geometry`. It also prints the mean stage
 //! 1 and stage 2 times that `bench`'s stage table reports for them.
 
+// criterion_group! defines a public function without documentation.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -2,6 +2,9 @@
 //! of 256 cases of the visible grid (so every evaluator sees the same mix of geometries).
 //! `cargo bench -p crepuscular-scatter`
 
+// criterion_group! defines a public function without documentation.
+#![allow(missing_docs)]
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use scatter::accuracy::visible_grid;
 use scatter::{Method, Phase, gamma};

@@ -4,6 +4,9 @@
 //!
 //! `cargo bench -p crepuscular-scene`
 
+// criterion_group! defines a public function without documentation.
+#![allow(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 

@@ -7,9 +7,10 @@
 //! refused with the loader's message (`medium.albedo[0]: albedo must be within [0, 1] (got
 //! 1.5)`) and leaves both the source and the scene unchanged; an accepted one replaces the
 //! viewer's scene by the loaded one, drawn from the next frame on. Nothing is read from disk
-//! again (a built-in scene's meshes are the embedded ones; a file's meshes are read again by
-//! the loader, from the directory of the scene file). "Save scene as…" writes the edited
-//! source ([`SceneSource::saved_text`]), which the loader reads back to the same frame.
+//! again (a built-in scene's meshes are the embedded ones; a file's meshes are replaced by
+//! boxes for the loader's checks and taken from the scene loaded before, see `load`). "Save
+//! scene as…" writes the edited source ([`SceneSource::saved_text`]), which the loader reads
+//! back to the same frame.
 //!
 //! glTF scenes have no TOML source: they cannot be edited or saved ([`SceneSource::open`]
 //! says so); the render settings, which live in the viewer, still can.

@@ -293,10 +293,7 @@ impl Caster {
     pub fn surrounds(&self, light: DVec3) -> Option<f64> {
         // A point the surface winds around more than half lies inside its convex hull, so
         // inside its bounds: the O(n) sum runs only for lights there.
-        let b = self.bounds;
-        let inside =
-            (0..3).all(|k| light[k] >= f64::from(b.min[k]) && light[k] <= f64::from(b.max[k]));
-        if self.closed || !inside {
+        if self.closed || !self.bounds_contain(light) {
             return None;
         }
         let w = self.winding_number(light);
@@ -316,9 +313,7 @@ impl Caster {
         let LightSource::Point(s) = light.into() else {
             return ShadowSides::Front;
         };
-        let b = self.bounds;
-        let inside = (0..3).all(|k| s[k] >= f64::from(b.min[k]) && s[k] <= f64::from(b.max[k]));
-        if inside && !self.planes.is_empty() && self.winding_number(s) > 0.5 {
+        if self.bounds_contain(s) && !self.planes.is_empty() && self.winding_number(s) > 0.5 {
             ShadowSides::Back
         } else {
             ShadowSides::Front
@@ -341,6 +336,12 @@ impl Caster {
                 .collect(),
         };
         Caster::new(&mesh, self.world_from_object)
+    }
+
+    /// Whether the f64 point `p` lies in the caster's world bounds (closed box).
+    fn bounds_contain(&self, p: DVec3) -> bool {
+        let b = self.bounds;
+        (0..3).all(|k| p[k] >= f64::from(b.min[k]) && p[k] <= f64::from(b.max[k]))
     }
 
     /// True when the mesh has no boundary edge.

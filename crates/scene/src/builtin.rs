@@ -105,15 +105,7 @@ pub fn load(name: &str) -> Result<Scene, SceneError> {
             known: names().to_vec(),
         });
     };
-    let path = PathBuf::from(format!("<builtin>/scenes/{name}.toml"));
-    let mut scene = scene_from_toml(
-        text,
-        &path,
-        Assets::Embedded(FILES),
-        &crate::Limits::default(),
-    )?;
-    scene.source = None;
-    Ok(scene)
+    load_source(name, text)
 }
 
 /// Loads `text` as the TOML of built-in scene `name`, its mesh files from the embedded ones

@@ -29,9 +29,13 @@ pub struct Args {
     /// Measured frames per scene.
     #[arg(long, default_value_t = 30)]
     pub frames: u32,
-    /// Shadow-plane mode: exact (per-pixel lists) or paper (sorted planes, stencil rule).
+    /// Shadow mode: exact (per-pixel lists), paper (sorted planes, stencil rule), compute
+    /// (tile-binned planes, per-pixel walk) or march (shadow maps and a ray march).
     #[arg(long, default_value = "exact")]
     pub shadow_mode: String,
+    /// March mode's settings.
+    #[command(flatten)]
+    pub march: crate::render::MarchArgs,
     /// Γ evaluator of the GPU renderer: gl16, gl8 or taylor4 (the paper's).
     #[arg(long, default_value = "gl16")]
     pub evaluator: String,
@@ -77,8 +81,11 @@ pub struct BenchReport {
     pub height: u32,
     /// Measured frames.
     pub frames: u32,
-    /// `exact` or `paper`.
+    /// `exact`, `paper`, `compute` or `march`.
     pub shadow_mode: String,
+    /// March mode's steps per light, shadow-map side and taps per lookup (march mode only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub march: Option<MarchReport>,
     /// The Γ evaluator: `gl16`, `gl8` or `taylor4`.
     pub evaluator: String,
     /// Shadow planes of the last frame, all lights.
@@ -95,6 +102,17 @@ pub struct BenchReport {
     /// Hardware-independent work of the first frame (rendered once more with the counters
     /// on, after the timed frames).
     pub work: WorkReport,
+}
+
+/// March mode's settings in a report.
+#[derive(Serialize, Debug, Clone, Copy)]
+pub struct MarchReport {
+    /// Steps per light along each view ray.
+    pub steps: u32,
+    /// Shadow-map side, texels.
+    pub map_size: u32,
+    /// Shadow-map taps per lookup: 1 or 4 (2×2 PCF).
+    pub taps: u32,
 }
 
 /// One GPU pass of the report.
@@ -177,6 +195,8 @@ pub struct BenchConfig {
     pub mode: ShadowMode,
     /// Γ evaluator.
     pub method: gpu::gamma::GpuMethod,
+    /// March mode's settings.
+    pub march: gpu::MarchOptions,
     /// Time of the first frame, seconds.
     pub start: f64,
 }
@@ -194,11 +214,13 @@ pub fn bench_scene(
         frames,
         mode,
         method,
+        march,
         start,
     } = config;
     let options = RenderOptions {
         shadow_mode: mode,
         method,
+        march,
         ..RenderOptions::default()
     };
     let dt = 1.0 / 30.0;
@@ -299,6 +321,11 @@ pub fn bench_scene(
         height,
         frames,
         shadow_mode: mode.name().to_string(),
+        march: (mode == ShadowMode::March).then_some(MarchReport {
+            steps: march.steps,
+            map_size: march.map_size,
+            taps: if march.pcf { 4 } else { 1 },
+        }),
         evaluator: method.name().to_string(),
         shadow_planes: planes,
         triangles,
@@ -407,6 +434,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             frames: args.frames,
             mode,
             method,
+            march: args.march.options()?,
             start: args.time,
         };
         let report = bench_scene(&context, &mut renderer, &scene.name, &scene, config)?;
@@ -457,6 +485,7 @@ mod tests {
             frames: 2,
             mode: ShadowMode::Exact,
             method: gpu::gamma::GpuMethod::Gl16,
+            march: gpu::MarchOptions::default(),
             start: 0.0,
         };
         let r = bench_scene(&context, &mut renderer, "stacked-planes", &scene, config).unwrap();

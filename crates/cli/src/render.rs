@@ -41,6 +41,52 @@ pub enum Bounded {
     ConstantR,
 }
 
+/// March mode's settings (`--shadow-mode march`), shared by `render`, `animate`, `bench` and
+/// `view`.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct MarchArgs {
+    /// Steps per light along each view ray (march mode).
+    #[arg(long, default_value_t = gpu::MarchOptions::default().steps)]
+    pub march_steps: u32,
+    /// Side of each shadow map in texels (march mode; a point light has six).
+    #[arg(long, default_value_t = gpu::MarchOptions::default().map_size)]
+    pub shadow_map_size: u32,
+    /// Shadow-map taps per lookup (march mode): 1 (nearest) or 4 (2x2 bilinear PCF).
+    #[arg(long, default_value_t = 4)]
+    pub march_taps: u32,
+}
+
+impl MarchArgs {
+    /// The renderer's options; the device checks the map size against its limits.
+    pub fn options(&self) -> anyhow::Result<gpu::MarchOptions> {
+        if self.march_steps == 0 || self.march_steps > gpu::march::MAX_STEPS {
+            bail!(
+                "--march-steps {}: must be between 1 and {}",
+                self.march_steps,
+                gpu::march::MAX_STEPS
+            );
+        }
+        if self.march_taps != 1 && self.march_taps != 4 {
+            bail!(
+                "--march-taps {}: must be 1 (one nearest tap) or 4 (2x2 PCF)",
+                self.march_taps
+            );
+        }
+        if self.shadow_map_size < gpu::march::MIN_MAP_SIZE {
+            bail!(
+                "--shadow-map-size {}: must be at least {} texels",
+                self.shadow_map_size,
+                gpu::march::MIN_MAP_SIZE
+            );
+        }
+        Ok(gpu::MarchOptions {
+            steps: self.march_steps,
+            map_size: self.shadow_map_size,
+            pcf: self.march_taps == 4,
+        })
+    }
+}
+
 /// How frames are drawn: the renderer and its options, shared by `render` and `animate`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct Settings {
@@ -48,11 +94,14 @@ pub struct Settings {
     /// only one is a software rasterizer such as lavapipe).
     #[arg(long, value_enum)]
     pub renderer: Option<Renderer>,
-    /// Shadow-plane mode of the gpu renderer: exact (per-pixel lists), paper (the paper's
-    /// sorted planes and stencil rule) or compute (tile-binned planes and a per-pixel walk in
-    /// compute shaders).
+    /// Shadow mode of the gpu renderer: exact (per-pixel lists), paper (the paper's sorted
+    /// planes and stencil rule), compute (tile-binned planes and a per-pixel walk in compute
+    /// shaders) or march (the engines' baseline: shadow maps and a ray march).
     #[arg(long, default_value = "exact")]
     pub shadow_mode: String,
+    /// March mode's settings.
+    #[command(flatten)]
+    pub march: MarchArgs,
     /// Image size WxH in pixels (default: the scene's resolution).
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(usize, usize)>,
@@ -85,6 +134,7 @@ impl Settings {
         let method = scatter::Method::parse(&self.evaluator)
             .with_context(|| format!("--evaluator '{}'", self.evaluator))?;
         let shadow_mode = gpu::ShadowMode::parse(&self.shadow_mode)?;
+        self.march.options()?;
         if self.tile == Some(0) {
             bail!("--tile 0: the screen tile size must be at least 1 pixel");
         }
@@ -318,6 +368,7 @@ impl FrameRenderer {
                         options: gpu::RenderOptions {
                             shadow_mode,
                             method: gpu_method.expect("checked above"),
+                            march: settings.march.options()?,
                             ..Default::default()
                         },
                     },
@@ -358,7 +409,7 @@ impl FrameRenderer {
             Drawer::Gpu {
                 context, options, ..
             } => format!(
-                "{} ({}, {} shadow planes)",
+                "{} ({}, shadow mode {})",
                 self.drawer.name(),
                 context.adapter_description(),
                 options.shadow_mode.name()

@@ -71,6 +71,9 @@ pub enum Mode {
     Paper,
     /// Tile-binned flip surfaces and a per-pixel walk in compute shaders.
     Compute,
+    /// The engines' baseline: shadow maps and a ray march (`--march-steps`,
+    /// `--shadow-map-size`, `--march-taps`).
+    March,
 }
 
 /// Which renderer draws the window (`--renderer`).
@@ -101,9 +104,12 @@ pub struct Args {
     /// Window size WxH in physical pixels (default: the scene's resolution).
     #[arg(long, value_parser = crate::render::parse_size)]
     pub size: Option<(usize, usize)>,
-    /// Shadow-plane mode at start (M toggles it).
+    /// Shadow mode at start (M cycles exact, paper, compute, march).
     #[arg(long, value_enum, default_value_t = Mode::Exact)]
     pub shadow_mode: Mode,
+    /// March mode's settings.
+    #[command(flatten)]
+    pub march: crate::render::MarchArgs,
     /// In-scattering evaluator at start (E cycles gl16, gl8, taylor4).
     #[arg(long, value_enum, default_value_t = Evaluator::Gl16)]
     pub evaluator: Evaluator,
@@ -215,6 +221,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             Mode::Exact => ShadowMode::Exact,
             Mode::Paper => ShadowMode::Paper,
             Mode::Compute => ShadowMode::Compute,
+            Mode::March => ShadowMode::March,
         },
         match args.evaluator {
             Evaluator::Gl16 => GpuMethod::Gl16,
@@ -223,6 +230,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
     );
     state.time.paused = args.paused;
+    state.march = args.march.options()?;
     if !(args.resolution_scale.is_finite()
         && (state::MIN_SCALE..=1.0).contains(&args.resolution_scale))
     {

@@ -60,6 +60,14 @@ pub const WORK_HEADER: u32 = 16;
 /// evaluations.
 pub const WORK_PER_PIXEL: u32 = 3;
 
+/// March mode's shadow-map kinds (`MarchLight::info`, [`crate::march`]): a six-face cube
+/// (+X, −X, +Y, −Y, +Z, −Z) of a point light.
+pub const MAP_CUBE: u32 = 0;
+/// One perspective map of a spot light.
+pub const MAP_PERSPECTIVE: u32 = 1;
+/// One orthographic map of a directional light.
+pub const MAP_ORTHO: u32 = 2;
+
 /// The prelude of WGSL `const` declarations of the values above.
 pub fn wgsl() -> String {
     let u = |name: &str, v: u32| format!("const {name}: u32 = {v}u;\n");
@@ -86,6 +94,9 @@ pub fn wgsl() -> String {
         ("EVAL_GL16", EVAL_GL16),
         ("EVAL_GL8", EVAL_GL8),
         ("EVAL_TAYLOR4", EVAL_TAYLOR4),
+        ("MAP_CUBE", MAP_CUBE),
+        ("MAP_PERSPECTIVE", MAP_PERSPECTIVE),
+        ("MAP_ORTHO", MAP_ORTHO),
     ] {
         s.push_str(&u(name, v));
     }
@@ -107,7 +118,7 @@ mod tests {
     #[test]
     fn no_wgsl_file_declares_a_border_constant_itself() {
         let names = names();
-        assert_eq!(names.len(), 22, "{names:?}");
+        assert_eq!(names.len(), 25, "{names:?}");
         let files = [
             ("gamma.wgsl", include_str!("gamma.wgsl")),
             ("gamma_batch.wgsl", include_str!("gamma_batch.wgsl")),
@@ -116,6 +127,8 @@ mod tests {
             ("planes_exact.wgsl", include_str!("planes_exact.wgsl")),
             ("planes_paper.wgsl", include_str!("planes_paper.wgsl")),
             ("planes_compute.wgsl", include_str!("planes_compute.wgsl")),
+            ("march.wgsl", include_str!("march.wgsl")),
+            ("march_shadow.wgsl", include_str!("march_shadow.wgsl")),
             ("tonemap.wgsl", include_str!("tonemap.wgsl")),
         ];
         for (file, text) in files {

@@ -484,13 +484,22 @@ impl FrameGeometry {
         };
 
         // Stage 1: casters (moved ones re-placed) and silhouettes.
+        // March mode builds no shadow plane: every light gets empty geometry.
         let t1 = Instant::now();
-        cache.update_casters(frame);
+        let planes_wanted = mode.uses_planes();
+        if planes_wanted {
+            cache.update_casters(frame);
+        }
         // Per light, the casters (key, drawn) whose silhouettes are now in the cache.
         let mut silhouettes = Vec::new();
         for (li, light) in frame.lights.iter().enumerate() {
             let mut per = Vec::new();
-            for (key, drawn) in cache.caster_keys(li) {
+            let keys = if planes_wanted {
+                cache.caster_keys(li)
+            } else {
+                Vec::new()
+            };
+            for (key, drawn) in keys {
                 // Which sides bound the caster's shadow (geometry::ShadowSides): a light inside
                 // a caster needs its reversed twin. The spot's own cone surrounds its light by
                 // design and faces it.

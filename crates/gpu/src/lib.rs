@@ -35,6 +35,7 @@
 //! * [`renderer`]: the per-frame pipeline (stages 3–5), exact, paper and compute shadow modes,
 //!   timings.
 //! * [`planes_compute`]: the compute mode's binning and per-pixel walk.
+//! * [`march`]: the march mode, the engines' baseline: shadow maps and a ray march.
 //! * [`work`]: hardware-independent work counters of a frame.
 //! * [`target`]: HDR float targets (`Rgba32Float` where blendable, else `Rgba16Float`), the
 //!   add/subtract blend states, linear readback.
@@ -47,6 +48,7 @@ pub mod buffers;
 pub mod context;
 pub mod frame_data;
 pub mod gamma;
+pub mod march;
 pub mod planes_compute;
 pub mod renderer;
 pub mod shaders;
@@ -54,6 +56,7 @@ pub mod target;
 pub mod tonemap;
 pub mod work;
 pub use context::{ContextError, ContextOptions, GpuContext, test_context};
+pub use march::{MarchOptions, MarchOptionsError};
 pub use renderer::{
     FrameStats, PassRecord, PassTime, RenderError, RenderOptions, Renderer, ShadowMode, StageTime,
 };

@@ -53,6 +53,7 @@ use crate::frame_data::{
     LightUniform, OBJECT_ATTRIBUTES, ObjectVertex, POSITION_ATTRIBUTES,
 };
 use crate::gamma::GpuMethod;
+use crate::march::{MarchOptions, MarchOptionsError, MarchPass};
 use crate::planes_compute::ComputePass;
 use crate::target::{BLEND_ADD, HdrFormat, HdrTarget, ReadbackError, read_buffer, read_words};
 use crate::{GpuContext, gamma};
@@ -68,20 +69,35 @@ pub enum ShadowMode {
     /// Tile-binned flip surfaces and a per-pixel walk in compute shaders: no rasterized
     /// shadow plane, no stencil, no per-pixel list ([`crate::planes_compute`]).
     Compute,
+    /// The engines' baseline: shadow maps and a ray march with a shadow-map lookup per step
+    /// ([`crate::march`], [`RenderOptions::march`]). Approximate: its error falls with the
+    /// steps and the map size; no shadow plane is built.
+    March,
 }
 
 impl ShadowMode {
-    /// `exact` or `paper`.
+    /// `exact`, `paper`, `compute` or `march`.
     pub fn name(self) -> &'static str {
         match self {
             ShadowMode::Exact => "exact",
             ShadowMode::Paper => "paper",
             ShadowMode::Compute => "compute",
+            ShadowMode::March => "march",
         }
     }
 
     /// Every mode, in the viewer's M-key order.
-    pub const ALL: [ShadowMode; 3] = [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute];
+    pub const ALL: [ShadowMode; 4] = [
+        ShadowMode::Exact,
+        ShadowMode::Paper,
+        ShadowMode::Compute,
+        ShadowMode::March,
+    ];
+
+    /// Whether the mode builds shadow planes (stages 1–2); march mode uses shadow maps.
+    pub fn uses_planes(self) -> bool {
+        self != ShadowMode::March
+    }
 
     /// The next mode in [`ShadowMode::ALL`] (the viewer's M key).
     pub fn next(self) -> ShadowMode {
@@ -89,12 +105,13 @@ impl ShadowMode {
         ShadowMode::ALL[(i + 1) % ShadowMode::ALL.len()]
     }
 
-    /// Parses `exact`, `paper` or `compute`.
+    /// Parses `exact`, `paper`, `compute` or `march`.
     pub fn parse(name: &str) -> Result<ShadowMode, RenderError> {
         match name.trim().to_ascii_lowercase().as_str() {
             "exact" => Ok(ShadowMode::Exact),
             "paper" => Ok(ShadowMode::Paper),
             "compute" => Ok(ShadowMode::Compute),
+            "march" => Ok(ShadowMode::March),
             _ => Err(RenderError::UnknownShadowMode {
                 name: name.trim().to_string(),
             }),
@@ -118,6 +135,8 @@ pub struct RenderOptions {
     /// Collect [`FrameStats::work`] (hardware-independent work counters per pixel; costs a
     /// readback of a few bytes per pixel). Default off.
     pub work: bool,
+    /// March mode's steps, shadow-map size and PCF.
+    pub march: MarchOptions,
 }
 
 impl Default for RenderOptions {
@@ -127,6 +146,7 @@ impl Default for RenderOptions {
             method: GpuMethod::Gl16,
             nodes_per_pixel: 8,
             work: false,
+            march: MarchOptions::default(),
         }
     }
 }
@@ -140,12 +160,15 @@ pub enum RenderError {
     /// Reading results back failed.
     #[error(transparent)]
     Readback(#[from] ReadbackError),
-    /// `--shadow-mode` is none of `exact`, `paper`, `compute`.
-    #[error("unknown shadow mode '{name}' (expected exact, paper or compute)")]
+    /// `--shadow-mode` is none of `exact`, `paper`, `compute`, `march`.
+    #[error("unknown shadow mode '{name}' (expected exact, paper, compute or march)")]
     UnknownShadowMode {
         /// The rejected name.
         name: String,
     },
+    /// March mode's options do not fit the device or the frame.
+    #[error(transparent)]
+    March(#[from] MarchOptionsError),
     /// A zero-sized image.
     #[error("image size {width}×{height} has a zero side")]
     BadSize {
@@ -428,6 +451,8 @@ pub struct Renderer {
     buffers: FrameBuffers,
     /// The compute mode's passes, built on its first frame.
     compute: Option<ComputePass>,
+    /// The march mode's passes and shadow maps, built on its first frame.
+    march: Option<MarchPass>,
 }
 
 /// The frame data buffers, kept across frames ([`crate::buffers`]).
@@ -892,6 +917,7 @@ impl Renderer {
             nodes_per_pixel: 0,
             buffers: FrameBuffers::new(),
             compute: None,
+            march: None,
         }
     }
 
@@ -1078,7 +1104,9 @@ impl Renderer {
         let mut opts = *options;
         loop {
             let stats = self.render_frame(context, frame, width, height, &opts)?;
-            if opts.shadow_mode == ShadowMode::Compute {
+            if opts.shadow_mode == ShadowMode::March {
+                // No lists to overflow.
+            } else if opts.shadow_mode == ShadowMode::Compute {
                 // The tile lists were grown to the frame's need when they overflowed.
                 if stats.list_overflow > 0
                     && self.compute.as_ref().is_some_and(|c| c.can_grow(context))
@@ -1125,6 +1153,17 @@ impl Renderer {
                 self.hdr_format,
             ));
         }
+        if mode == ShadowMode::March {
+            options.march.check(&context.device.limits())?;
+        }
+        if mode == ShadowMode::March && self.march.is_none() {
+            self.march = Some(MarchPass::new(
+                context,
+                &self.world_layout,
+                &self.gbuffer_layout,
+                self.hdr_format,
+            ));
+        }
         let geometry =
             FrameGeometry::build(frame, width, height, options.method, mode, &mut self.cache)?;
         let flip_surfaces: usize = geometry.per_light.iter().map(|l| l.flip_surfaces).sum();
@@ -1133,12 +1172,14 @@ impl Renderer {
             flip_surfaces,
             ..Default::default()
         };
-        let submitted = self.encode_and_submit(context, &geometry, mode, options.work);
+        let submitted = self.encode_and_submit(context, &geometry, frame, options);
         let cpu_times = geometry.cpu;
         self.cache.recycle(geometry);
         let (timestamps, passes) = submitted?;
         stats.passes = passes;
-        if mode == ShadowMode::Compute {
+        if mode == ShadowMode::March {
+            // No lists and no walks: nothing to read back.
+        } else if mode == ShadowMode::Compute {
             let compute = self.compute.as_mut().expect("built above");
             let c = compute.read_counters(context, width, height)?;
             stats.tile_pairs = c.pairs;
@@ -1260,9 +1301,10 @@ impl Renderer {
         &mut self,
         context: &GpuContext,
         g: &FrameGeometry,
-        mode: ShadowMode,
-        collect_work: bool,
+        frame: &Frame,
+        options: &RenderOptions,
     ) -> Result<(Vec<(u32, &'static str, f64)>, Vec<PassRecord>), RenderError> {
+        let (mode, collect_work) = (options.shadow_mode, options.work);
         let device = &context.device;
         let t = self.targets.as_ref().expect("targets exist");
         let mut frame_uniform = g.frame;
@@ -1327,6 +1369,8 @@ impl Renderer {
         let mut timer = PassTimer::new(self.queries.as_ref().map(|q| &q.0));
         let mut log = Vec::new();
         let compute = mode == ShadowMode::Compute;
+        // Modes without stencil volumes.
+        let no_stencil = compute || mode == ShadowMode::March;
         let hdr_view = &t.hdr.view;
         let gp_view = t.gbuffer_position.create_view(&Default::default());
         let gn_view = t.gbuffer_normal.create_view(&Default::default());
@@ -1367,7 +1411,7 @@ impl Renderer {
                         store: wgpu::StoreOp::Store,
                     }),
                     // The compute mode has no stencil volumes: its stencil aspect is untouched.
-                    stencil_ops: (!compute).then_some(wgpu::Operations {
+                    stencil_ops: (!no_stencil).then_some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(0),
                         store: wgpu::StoreOp::Store,
                     }),
@@ -1382,7 +1426,47 @@ impl Renderer {
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(0..g.objects.len() as u32, 0..1);
             }
-            log.push(PassRecord::render("depth pre-pass", true, !compute));
+            log.push(PassRecord::render("depth pre-pass", true, !no_stencil));
+        }
+
+        if let (ShadowMode::March, Some(pass)) = (mode, self.march.as_mut()) {
+            // Stage 5 (with the fog and stages 3–4 folded in): shadow maps, then the march.
+            pass.encode_maps(
+                context,
+                &mut encoder,
+                |label| timer.next(5, label).map(|w| w.writes()),
+                frame,
+                &options.march,
+            )?;
+            log.push(PassRecord {
+                label: "march: shadow maps",
+                compute: false,
+                depth: true,
+                stencil: false,
+                resources: vec![crate::march::RESOURCES[3]],
+            });
+            let timed = timer
+                .next(5, "march: ray march")
+                .map(|w| w.compute_writes());
+            pass.encode_march(
+                context,
+                &mut encoder,
+                timed,
+                &world_group,
+                &t.gbuffer_group,
+                &t.hdr.view,
+                g.frame.up[3] as u32,
+                g.frame.forward[3] as u32,
+                options.march.pcf,
+            );
+            log.push(PassRecord {
+                label: "march: ray march",
+                compute: true,
+                depth: false,
+                stencil: false,
+                resources: crate::march::RESOURCES.to_vec(),
+            });
+            return self.finish(context, encoder, timer, log);
         }
 
         if let (true, Some(pass)) = (compute, self.compute.as_mut()) {
@@ -1490,8 +1574,8 @@ impl Renderer {
             log.push(PassRecord::render("gamma on lit surfaces", true, true));
             // Stage 5: shadow planes.
             match mode {
-                // Drawn by the compute passes above.
-                ShadowMode::Compute => {}
+                // Drawn by the compute or march passes above.
+                ShadowMode::Compute | ShadowMode::March => {}
                 ShadowMode::Exact => {
                     encoder.clear_buffer(&t.heads, 0, None);
                     {

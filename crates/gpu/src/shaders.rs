@@ -16,6 +16,11 @@ pub fn all() -> Vec<(&'static str, String)> {
             "planes_compute.wgsl",
             crate::planes_compute::compute_wgsl(crate::HdrFormat::Rgba32Float),
         ),
+        (
+            "march.wgsl",
+            crate::march::march_wgsl(crate::HdrFormat::Rgba32Float),
+        ),
+        ("march_shadow.wgsl", crate::march::shadow_wgsl().to_string()),
     ]
 }
 

@@ -381,7 +381,7 @@ fn render_ui(ui: &mut egui::Ui, state: &ViewState, out: &mut Vec<Request>) {
     egui::ComboBox::from_label("shadow mode")
         .selected_text(mode.name())
         .show_ui(ui, |ui| {
-            for m in [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute] {
+            for m in ShadowMode::ALL {
                 if ui.selectable_label(m == mode, m.name()).clicked() {
                     out.push(Request::ShadowMode(m));
                 }

@@ -48,6 +48,8 @@ pub struct ViewState {
     pub shadow_mode: ShadowMode,
     /// Γ evaluator, cycled by E (gl16 → gl8 → taylor4).
     pub method: GpuMethod,
+    /// March mode's steps, shadow-map size and taps (`--march-steps` …).
+    pub march: gpu::MarchOptions,
     /// Exposure, stops (starts at the scene's).
     pub exposure: f64,
     /// Crossing-list nodes per pixel asked of the renderer (exact mode); grows on overflow.
@@ -78,6 +80,7 @@ impl ViewState {
             drag: Drag::default(),
             shadow_mode,
             method,
+            march: gpu::MarchOptions::default(),
             nodes_per_pixel: RenderOptions::default().nodes_per_pixel,
             resolution_scale: 1.0,
             lights_on: vec![true; lights],
@@ -232,6 +235,7 @@ impl ViewState {
             method: self.method,
             nodes_per_pixel: self.nodes_per_pixel,
             work: false,
+            march: self.march,
         }
     }
 
@@ -281,6 +285,8 @@ mod tests {
         assert_eq!(s.render_options().shadow_mode, ShadowMode::Paper);
         s.apply(Action::ToggleShadowMode);
         assert_eq!(s.render_options().shadow_mode, ShadowMode::Compute);
+        s.apply(Action::ToggleShadowMode);
+        assert_eq!(s.render_options().shadow_mode, ShadowMode::March);
         s.apply(Action::ToggleShadowMode);
         assert_eq!(s.render_options().shadow_mode, ShadowMode::Exact);
         s.apply(Action::ToggleEvaluator);

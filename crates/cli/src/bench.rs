@@ -45,6 +45,33 @@ pub struct Args {
     /// Start time of the animation, seconds.
     #[arg(long, default_value_t = 0.0)]
     pub time: f64,
+    /// Compare every mode's error against the reference renderer and its frame time, at the
+    /// frame of `--time`: paper, exact, compute, and march at each of `--compare-steps` ×
+    /// `--compare-maps`; prints time at equal error and error at equal time (`--frames` timed
+    /// frames per setting).
+    #[arg(long)]
+    pub compare: bool,
+    /// With --compare: the reference image (.exr, the scene's size) instead of rendering one
+    /// (one scene only).
+    #[arg(long)]
+    pub reference: Option<std::path::PathBuf>,
+    /// With --compare: samples per light per media piece of the reference renderer, when it
+    /// renders the reference (cached under the target folder).
+    #[arg(long, default_value_t = 256)]
+    pub reference_spp: u32,
+    /// With --compare, one scene: also write a strip picture (PNG): crops of march 16, march 64,
+    /// the exact method and the reference, with false-colour differences under them.
+    #[arg(long)]
+    pub strip: Option<std::path::PathBuf>,
+    /// With --strip: the crop X,Y,W,H in pixels (default: the centre half of each side).
+    #[arg(long, value_parser = crate::compare::parse_crop)]
+    pub strip_crop: Option<crate::compare::Crop>,
+    /// With --compare: march steps to try.
+    #[arg(long, value_delimiter = ',', default_values_t = [8u32, 16, 32, 64, 128])]
+    pub compare_steps: Vec<u32>,
+    /// With --compare: shadow-map sides to try.
+    #[arg(long, value_delimiter = ',', default_values_t = [512u32, 1024, 2048])]
+    pub compare_maps: Vec<u32>,
 }
 
 /// One stage of the report.
@@ -422,9 +449,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .collect(),
     };
     let (w, h) = args.size.unwrap_or((800, 600));
+    if (args.reference.is_some() || args.strip.is_some()) && !args.compare {
+        bail!("--reference and --strip are options of --compare");
+    }
+    if args.strip.is_some() && names.len() > 1 {
+        bail!("--strip draws one scene: use it with one scene, not --all");
+    }
+    if let Some(path) = &args.strip {
+        crate::render::require_format(path, cpu::image::FileFormat::Png, "--strip")?;
+    }
+    if args.compare && args.reference.is_some() && names.len() > 1 {
+        bail!("--reference gives one scene's reference: use it with one scene, not --all");
+    }
     let context = GpuContext::new(&ContextOptions::default())
         .context("`bench` measures the GPU renderer and needs a GPU adapter")?;
     let mut renderer = Renderer::new(&context);
+    if args.compare {
+        return run_compare(
+            &args,
+            &names,
+            (w as u32, h as u32),
+            method,
+            &context,
+            &mut renderer,
+        );
+    }
     let mut reports = Vec::new();
     for name in &names {
         let scene = scene::load_with(name, crate::limits())
@@ -445,6 +494,103 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     for note in renderer.notes() {
         eprintln!("note: {note}");
+    }
+    if args.json {
+        let text = if args.all {
+            serde_json::to_string_pretty(&reports)?
+        } else {
+            serde_json::to_string_pretty(&reports[0])?
+        };
+        println!("{text}");
+    }
+    Ok(())
+}
+
+/// `bench --compare`: one comparison per scene.
+fn run_compare(
+    args: &Args,
+    names: &[String],
+    size: (u32, u32),
+    method: gpu::gamma::GpuMethod,
+    context: &GpuContext,
+    renderer: &mut Renderer,
+) -> anyhow::Result<()> {
+    let march = args.march.options()?;
+    for &steps in &args.compare_steps {
+        if steps == 0 || steps > gpu::march::MAX_STEPS {
+            bail!(
+                "--compare-steps {steps}: must be between 1 and {}",
+                gpu::march::MAX_STEPS
+            );
+        }
+    }
+    for &m in &args.compare_maps {
+        if m < gpu::march::MIN_MAP_SIZE {
+            bail!(
+                "--compare-maps {m}: must be at least {}",
+                gpu::march::MIN_MAP_SIZE
+            );
+        }
+    }
+    if args.compare_steps.is_empty() || args.compare_maps.is_empty() {
+        bail!("--compare-steps and --compare-maps need at least one value each");
+    }
+    if args.reference_spp == 0 || args.reference_spp > 1 << 20 {
+        bail!(
+            "--reference-spp {} must be between 1 and 1048576",
+            args.reference_spp
+        );
+    }
+    let config = crate::compare::CompareConfig {
+        size,
+        frames: args.frames,
+        method,
+        time: args.time,
+        steps: args.compare_steps.clone(),
+        maps: args.compare_maps.clone(),
+        pcf: march.pcf,
+    };
+    let mut reports = Vec::new();
+    for name in names {
+        let scene = scene::load_with(name, crate::limits())
+            .with_context(|| format!("cannot load scene '{name}'"))?;
+        let frame = scene.frame(args.time);
+        let (reference, source, noise) = match &args.reference {
+            Some(path) => {
+                let image = cpu::Image::read(path)
+                    .with_context(|| format!("cannot read the reference {}", path.display()))?;
+                (image, path.display().to_string(), None)
+            }
+            None => {
+                crate::compare::reference_image(name, &frame, size, args.time, args.reference_spp)?
+            }
+        };
+        let report = crate::compare::compare_scene(
+            context,
+            renderer,
+            &scene.name,
+            &frame,
+            &config,
+            &reference,
+            source,
+            noise,
+        )?;
+        if !args.json {
+            crate::compare::print_table(&report);
+        }
+        if let Some(path) = &args.strip {
+            crate::compare::write_strip(
+                path,
+                context,
+                renderer,
+                &frame,
+                &config,
+                &report,
+                &reference,
+                args.strip_crop,
+            )?;
+        }
+        reports.push(report);
     }
     if args.json {
         let text = if args.all {

@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 mod accuracy;
 mod animate;
 mod bench;
+mod compare;
 mod diff;
 mod inscatter;
 mod mesh_info;

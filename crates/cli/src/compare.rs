@@ -388,8 +388,9 @@ fn crop_image(image: &Image, (x, y, w, h): Crop) -> Image {
 
 /// Writes the strip picture of a comparison: crops at the same place of march 16, march 64
 /// (1024² maps), the exact method and the reference, tone-mapped, with false-colour |ΔY|
-/// images against the reference under the first three (one scale for all three: the largest
-/// |ΔY| in them). `crop` defaults to the centre half of each side.
+/// images against the reference under the first three (one scale for all three: the 99th
+/// percentile of |ΔY| in them, brighter ones saturate). `crop` defaults to the centre half of
+/// each side.
 #[allow(clippy::too_many_arguments)]
 pub fn write_strip(
     path: &Path,
@@ -432,10 +433,23 @@ pub fn write_strip(
         ));
     }
     let reference = crop_image(reference, crop);
-    let mut scale = 0.0f64;
-    for c in &columns {
-        scale = scale.max(cpu::diff::false_colour(c, &reference, None)?.1);
-    }
+    // One scale for the three: the 99th percentile of their |ΔY| (a few pixels, such as the
+    // lamp's, would make the largest one a black picture).
+    let mut deltas: Vec<f64> = columns
+        .iter()
+        .flat_map(|c| {
+            c.rgb
+                .iter()
+                .zip(&reference.rgb)
+                .map(|(&a, &b)| (cpu::diff::luminance(a) - cpu::diff::luminance(b)).abs())
+        })
+        .filter(|d| d.is_finite())
+        .collect();
+    deltas.sort_by(f64::total_cmp);
+    let scale = deltas
+        .get((deltas.len() as f64 * 0.99) as usize)
+        .copied()
+        .unwrap_or(0.0);
     let diffs: Vec<Vec<u8>> = columns
         .iter()
         .map(|c| cpu::diff::false_colour(c, &reference, Some(scale)).map(|(b, _)| b))
@@ -467,7 +481,7 @@ pub fn write_strip(
     cpu::image::write_png_srgb8(path, width, height, &out)?;
     eprintln!(
         "wrote {} (march 16, march 64, {}, reference; |ΔY| under them, full brightness = \
-         {scale:.3e})",
+         {scale:.3e}, the 99th percentile)",
         path.display(),
         exact_mode.name()
     );

@@ -561,9 +561,13 @@ fn run_compare(
                     .with_context(|| format!("cannot read the reference {}", path.display()))?;
                 (image, path.display().to_string(), None)
             }
-            None => {
-                crate::compare::reference_image(name, &frame, size, args.time, args.reference_spp)?
-            }
+            None => crate::compare::reference_image(
+                &scene.name,
+                &frame,
+                size,
+                args.time,
+                args.reference_spp,
+            )?,
         };
         let report = crate::compare::compare_scene(
             context,

@@ -109,51 +109,66 @@ fn cache_dir() -> PathBuf {
     target.join("crepuscular-compare")
 }
 
-/// The cache key of a scene argument: a built-in's name, or a file's stem and a hash of its
-/// bytes (an edited file gets a new reference).
-fn scene_key(arg: &str) -> anyhow::Result<String> {
-    let path = Path::new(arg);
-    if !path.is_file() {
-        return Ok(arg
-            .chars()
-            .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
-            .collect());
+/// Bump when the reference renderer's output changes, so that cached references are redrawn.
+const REFERENCE_VERSION: u32 = 1;
+
+/// FNV-1a, 64 bits, over whatever is written to it: a hash that is stable across Rust releases
+/// (std's is not).
+struct Fnv(u64);
+
+impl std::fmt::Write for Fnv {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        for &b in s.as_bytes() {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+        }
+        Ok(())
     }
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    // FNV-1a, 64 bits: a stable hash (std's is not stable across releases).
-    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-    });
-    let stem: String = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default()
+}
+
+/// The cache key of a frame: the scene's name (its plain characters) and a hash of the whole
+/// frame (camera, lights, media and every mesh's world triangles), so that an edited scene
+/// file, mesh or built-in scene gets a new reference.
+fn frame_key(name: &str, frame: &scene::Frame) -> String {
+    use std::fmt::Write;
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    let _ = write!(h, "{REFERENCE_VERSION} {frame:?}");
+    let name: String = name
         .chars()
         .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
         .collect();
-    Ok(format!("{stem}-{hash:016x}"))
+    format!("{name}-{:016x}", h.0)
 }
 
 /// The reference image of `frame` (cached), its source and its estimated noise.
 pub fn reference_image(
-    scene_arg: &str,
+    name: &str,
     frame: &scene::Frame,
     size: (u32, u32),
     time: f64,
     spp: u32,
 ) -> anyhow::Result<(Image, String, Option<f64>)> {
     let (w, h) = size;
-    let key = format!("{}-{w}x{h}-t{time}-spp{spp}", scene_key(scene_arg)?);
+    let key = format!("{}-{w}x{h}-t{time}-spp{spp}", frame_key(name, frame));
     let dir = cache_dir();
     let path = dir.join(format!("{key}.exr"));
     let noise_path = dir.join(format!("{key}.noise"));
     if path.is_file() {
-        let image = Image::read(&path)
-            .with_context(|| format!("cannot read the cached reference {}", path.display()))?;
-        let noise = std::fs::read_to_string(&noise_path)
-            .ok()
-            .and_then(|s| s.trim().parse().ok());
-        return Ok((image, path.display().to_string(), noise));
+        match Image::read(&path) {
+            Ok(image) if image.width == w as usize && image.height == h as usize => {
+                let noise = std::fs::read_to_string(&noise_path)
+                    .ok()
+                    .and_then(|s| s.trim().parse().ok());
+                return Ok((image, path.display().to_string(), noise));
+            }
+            Ok(_) => eprintln!(
+                "note: the cached reference {} has the wrong size; rendering it again",
+                path.display()
+            ),
+            Err(e) => eprintln!(
+                "note: cannot read the cached reference {} ({e}); rendering it again",
+                path.display()
+            ),
+        }
     }
     let world = cpu::World::try_new(frame).map_err(anyhow::Error::msg)?;
     let t0 = std::time::Instant::now();
@@ -170,11 +185,16 @@ pub fn reference_image(
         out.relative_noise
     );
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    out.image
-        .write_exr(&path)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    // Written under a temporary name and renamed, so that an interrupted run leaves no
+    // truncated reference behind.
     std::fs::write(&noise_path, format!("{}\n", out.relative_noise))
         .with_context(|| format!("cannot write {}", noise_path.display()))?;
+    let partial = dir.join(format!("{key}.partial.exr"));
+    out.image
+        .write_exr(&partial)
+        .with_context(|| format!("cannot write {}", partial.display()))?;
+    std::fs::rename(&partial, &path)
+        .with_context(|| format!("cannot rename {} to {}", partial.display(), path.display()))?;
     Ok((
         out.image,
         path.display().to_string(),
@@ -278,6 +298,8 @@ pub fn derive(records: &[CompareRecord]) -> (Option<Derived>, Option<Derived>, u
         .map(|(i, _)| i)
         .unwrap_or(0);
     let e = &records[exact];
+    // A record whose time or error is not a positive finite number takes part in nothing.
+    let usable = |r: &CompareRecord| r.frame_ms.is_finite() && r.relative_rmse.is_finite();
     let derived = |i: usize| {
         let r = &records[i];
         Derived {
@@ -297,11 +319,11 @@ pub fn derive(records: &[CompareRecord]) -> (Option<Derived>, Option<Derived>, u
             .filter(|(_, r)| r.mode == "march")
     };
     let equal_error = march()
-        .filter(|(_, r)| r.relative_rmse <= e.relative_rmse)
+        .filter(|(_, r)| usable(r) && r.relative_rmse <= e.relative_rmse)
         .min_by(|a, b| a.1.frame_ms.total_cmp(&b.1.frame_ms))
         .map(|(i, _)| derived(i));
     let equal_time = march()
-        .filter(|(_, r)| r.frame_ms <= e.frame_ms)
+        .filter(|(_, r)| usable(r) && r.frame_ms <= e.frame_ms)
         .min_by(|a, b| a.1.relative_rmse.total_cmp(&b.1.relative_rmse))
         .map(|(i, _)| derived(i));
     (equal_error, equal_time, exact)
@@ -547,8 +569,13 @@ mod tests {
     }
 
     #[test]
-    fn scene_keys_are_file_names_without_odd_characters() {
-        assert_eq!(scene_key("sphere-spot").unwrap(), "sphere-spot");
-        assert_eq!(scene_key("../x y/z").unwrap(), "xyz");
+    fn frame_keys_change_with_the_frame_and_keep_plain_names() {
+        let scene = scene::builtin::load("stacked-planes").unwrap();
+        let a = frame_key("stacked planes/../x", &scene.frame(0.0));
+        assert!(a.starts_with("stackedplanesx-"), "{a}");
+        assert_eq!(a, frame_key("stacked planes/../x", &scene.frame(0.0)));
+        let mut moved = scene.frame(0.0);
+        moved.lights[0].position.x += 1e-3;
+        assert_ne!(a, frame_key("stacked planes/../x", &moved));
     }
 }

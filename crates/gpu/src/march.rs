@@ -64,6 +64,18 @@ pub enum MarchOptionsError {
         /// The device's largest 2D texture side.
         max: u32,
     },
+    /// Shadow maps beyond [`MAX_MAP_BYTES`].
+    #[error(
+        "the frame's {layers} shadow maps need {bytes} bytes, more than the {} allowed: use a \
+         smaller --shadow-map-size",
+        MAX_MAP_BYTES
+    )]
+    Memory {
+        /// Bytes needed.
+        bytes: u64,
+        /// Layers needed.
+        layers: u32,
+    },
     /// More shadow-map layers than the device's largest texture array.
     #[error(
         "the frame's lights need {layers} shadow-map layers (6 per point light), more than \
@@ -123,7 +135,7 @@ pub struct MarchLight {
 /// one. The cone mesh ([`scene::Spot::cone_mesh`]) is a pyramid with its apex `eps` behind the
 /// light and a regular n-gon rim of circumradius ρ at distance L in front of it; the other
 /// modes light exactly the points that the segment from the light reaches without crossing
-/// it (march.wgsl `cone_emission`).
+/// it (march.wgsl `march_emission`).
 fn cone_fields(light: &scene::FrameLight) -> ([f32; 4], [f32; 4], [f32; 4]) {
     let Some(spot) = &light.spot else {
         return ([0.0; 4], [0.0; 4], [0.0; 4]);
@@ -196,10 +208,10 @@ pub(crate) fn light_maps(
 ) -> LightMaps {
     let (lo, hi) = bounds.unwrap_or((DVec3::splat(-1.0), DVec3::splat(1.0)));
     let center = 0.5 * (lo + hi);
-    let radius = (0.5 * (hi - lo).length()).max(1e-3);
-    // Half a texel of guard on every side of a cube face, so that a PCF tap at a face's edge
-    // reads texels the face drew.
     let s = f64::from(size);
+    // The casters' bounding ball, grown by 1% and 4 texels so that no corner triangle sits on
+    // the orthographic map's edge or depth range.
+    let radius = (0.5 * (hi - lo).length()).max(1e-3) * (1.01 + 4.0 / s);
     if let Some(t) = light.directional {
         let t = t.normalize();
         let eye = center - t * (2.0 * radius);
@@ -225,14 +237,17 @@ pub(crate) fn light_maps(
     };
     if let Some(spot) = &light.spot {
         // The cone mesh's rim corners (beyond the circular cone by 1/cos(π/n)), or the circle.
-        let (x, y, _) = cone_fields(light);
+        let (x, y, cone) = cone_fields(light);
         let tan_cone = if y[3] > 0.0 {
             f64::from(x[3]) / f64::from(y[3])
         } else {
             spot.cos_half_angle.clamp(-1.0, 1.0).acos().tan()
         };
         let fov = 2.0 * tan_cone.atan();
-        if tan_cone > 0.0 && fov.to_degrees() <= MAX_SPOT_FOV_DEG {
+        // Short of its rim the cone's lit region is the pyramid from its apex, behind the light,
+        // which reaches outside this map's frustum: a caster that close gets the cube.
+        let near_cone = f64::from(y[3]).hypot(f64::from(x[3])) + f64::from(cone[1]);
+        if tan_cone > 0.0 && fov.to_degrees() <= MAX_SPOT_FOV_DEG && gap >= near_cone {
             // A few texels of margin around the cone.
             let half = tan_cone * (1.0 + 4.0 / s);
             let proj = DMat4::perspective_infinite_reverse_rh(2.0 * half.atan(), 1.0, near);
@@ -245,7 +260,7 @@ pub(crate) fn light_maps(
             };
         }
     }
-    // A cube: +X, −X, +Y, −Y, +Z, −Z (march.wgsl map_layer's order), each face a little wider
+    // A cube: +X, −X, +Y, −Y, +Z, −Z (march.wgsl map_layer's order), each face 4 texels wider
     // than 90° so that PCF taps at the seams read drawn texels.
     let half = 1.0 + 4.0 / s;
     let proj = DMat4::perspective_infinite_reverse_rh(2.0 * half.atan(), 1.0, near);
@@ -276,8 +291,13 @@ fn any_up(dir: DVec3) -> DVec3 {
     }
 }
 
-/// The casters as the shadow maps draw them: (id, placement version, mesh) per object.
-type CasterKey = Vec<(scene::ObjectId, u64, usize)>;
+/// The casters as the shadow maps draw them: (id, placement version, world mesh) per object;
+/// the mesh is held, so that a freed mesh's address cannot come back as another's.
+type CasterKey = Vec<(scene::ObjectId, u64, std::sync::Arc<geometry::Mesh>)>;
+
+/// Most bytes of shadow maps a frame may hold (side² × 4 bytes × layers): beyond this, an
+/// error instead of a device lost to memory.
+pub const MAX_MAP_BYTES: u64 = 4 << 30;
 
 /// The march mode's pipelines, shadow maps and buffers (kept across frames).
 pub(crate) struct MarchPass {
@@ -493,12 +513,18 @@ impl MarchPass {
     /// Uploads the casters' world triangles when they changed since the last frame.
     fn update_casters(&mut self, context: &GpuContext, frame: &scene::Frame) {
         let casters = || frame.objects.iter().filter(|o| o.casts_shadow);
-        let key: CasterKey = casters()
-            .map(|o| (o.id, o.version, std::sync::Arc::as_ptr(&o.mesh) as usize))
-            .collect();
-        if self.caster_key.as_ref() == Some(&key) {
+        let same = self.caster_key.as_ref().is_some_and(|k| {
+            k.len() == casters().count()
+                && k.iter().zip(casters()).all(|((id, version, mesh), o)| {
+                    *id == o.id && *version == o.version && std::sync::Arc::ptr_eq(mesh, &o.mesh)
+                })
+        });
+        if same {
             return;
         }
+        let key: CasterKey = casters()
+            .map(|o| (o.id, o.version, std::sync::Arc::clone(&o.mesh)))
+            .collect();
         let mut vertices: Vec<[f32; 4]> = Vec::new();
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -559,6 +585,13 @@ impl MarchPass {
             return Err(MarchOptionsError::Layers {
                 layers: layer_count,
                 max,
+            });
+        }
+        let bytes = u64::from(options.map_size).pow(2) * 4 * u64::from(layer_count);
+        if bytes > MAX_MAP_BYTES {
+            return Err(MarchOptionsError::Memory {
+                bytes,
+                layers: layer_count,
             });
         }
         if march_lights.is_empty() {

@@ -118,6 +118,10 @@ fn in_pyramid(ml: MarchLight, light: LightGpu, q: vec3<f32>, back: f32, depth: f
         return false;
     }
     let u = vec2<f32>(dot(v, ml.cone_x.xyz), dot(v, ml.cone_y.xyz)) * (depth / z);
+    if dot(u, u) == 0.0 {
+        // On the axis (atan2(0, 0) is undefined).
+        return true;
+    }
     let n = ml.cone.x;
     let sector = 2.0 * PI / n;
     // The edge between rim corners j and j + 1 (at angles j·sector) faces its mid angle.

@@ -2,7 +2,7 @@
 // shadow-map array, with the layer's reversed-depth projection (march.rs builds them; march.wgsl
 // reads them).
 
-// Rust twin: the 256-byte records of `MarchPass::layers` in march.rs.
+// Rust twin: the 256-byte records of `MarchPass::layer_uniforms` in march.rs.
 struct ShadowLayer {
     clip_from_world: mat4x4<f32>,
 }

@@ -698,31 +698,21 @@ impl App {
             return Ok(false);
         }
         let frame = self.state.frame(width, height);
-        let stats = loop {
-            let stats = gpu
-                .renderer
-                .render_frame(
-                    &gpu.context,
-                    &frame,
-                    width,
-                    height,
-                    &self.state.render_options(),
+        let stats = gpu
+            .renderer
+            .render_complete(
+                &gpu.context,
+                &frame,
+                width,
+                height,
+                &self.state.render_options(),
+            )
+            .with_context(|| {
+                format!(
+                    "rendering {} at t = {:.3} s",
+                    self.state.scene.name, frame.time
                 )
-                .with_context(|| {
-                    format!(
-                        "rendering {} at t = {:.3} s",
-                        self.state.scene.name, frame.time
-                    )
-                })?;
-            let max_binding = gpu.context.device.limits().max_storage_buffer_binding_size;
-            let pixels = u64::from(width) * u64::from(height);
-            if !self
-                .state
-                .grow_node_pool(stats.list_overflow, pixels, max_binding)
-            {
-                break stats;
-            }
-        };
+            })?;
         if stats.pixel_overflow > 0 && !self.warned_pixel_overflow {
             self.warned_pixel_overflow = true;
             eprintln!(

@@ -6,6 +6,12 @@
 //! shrinks, so an animated scene allocates during its first frames and then not at all. Draw
 //! calls use the frame's own element counts, so the unused tail is never read; storage
 //! buffers are read only up to the counts in the frame uniform.
+//!
+//! [`FrameBuffers`] holds the renderer's: the frame uniform, the media, lights and materials,
+//! the per-light uniforms, the drawn triangles and each light's stage-2 vertex streams.
+
+use crate::GpuContext;
+use crate::frame_data::{FrameGeometry, FrameUniform, LightUniform};
 
 /// One reusable buffer of a fixed usage.
 #[derive(Debug)]
@@ -69,6 +75,142 @@ impl StreamBuffer {
     pub fn capacity(&self) -> u64 {
         self.buffer.as_ref().map_or(0, |b| b.size())
     }
+}
+
+/// A light's vertex streams of stage 2, kept across frames.
+pub(crate) struct LightBuffers {
+    /// Shadow-volume sides and front caps (z-fail, with the depth test).
+    pub volume: StreamBuffer,
+    /// Shadow-volume back caps at infinity.
+    pub dark_caps: StreamBuffer,
+    /// Flip surfaces (exact mode).
+    pub flips: StreamBuffer,
+    /// Flip surfaces in the paper's order (paper mode).
+    pub paper: StreamBuffer,
+}
+
+impl LightBuffers {
+    fn new() -> LightBuffers {
+        let vertex = wgpu::BufferUsages::VERTEX;
+        LightBuffers {
+            volume: StreamBuffer::new("shadow volume", vertex),
+            dark_caps: StreamBuffer::new("dark caps", vertex),
+            flips: StreamBuffer::new("flip surfaces", vertex),
+            paper: StreamBuffer::new("paper planes", vertex),
+        }
+    }
+}
+
+/// Bytes between two lights' [`LightUniform`]s in the per-light uniform buffer: the dynamic
+/// offset alignment that every device allows.
+pub(crate) const LIGHT_STRIDE: usize = 256;
+
+/// The frame data buffers of the renderer, kept across frames.
+pub(crate) struct FrameBuffers {
+    frame: StreamBuffer,
+    media: StreamBuffer,
+    lights: StreamBuffer,
+    materials: StreamBuffer,
+    light_params: StreamBuffer,
+    /// The drawn triangles.
+    pub objects: StreamBuffer,
+    /// The [`FrameGeometry::objects_generation`] whose triangles `objects` holds.
+    objects_generation: Option<u64>,
+    /// Per light, its stage-2 streams.
+    pub per_light: Vec<LightBuffers>,
+}
+
+impl FrameBuffers {
+    /// Buffers not yet allocated.
+    pub(crate) fn new() -> FrameBuffers {
+        let storage = wgpu::BufferUsages::STORAGE;
+        FrameBuffers {
+            frame: StreamBuffer::new("frame uniform", wgpu::BufferUsages::UNIFORM),
+            media: StreamBuffer::new("media", storage),
+            lights: StreamBuffer::new("lights", storage),
+            materials: StreamBuffer::new("materials", storage),
+            light_params: StreamBuffer::new("per-light uniforms", wgpu::BufferUsages::UNIFORM),
+            objects: StreamBuffer::new("object vertices", wgpu::BufferUsages::VERTEX),
+            objects_generation: None,
+            per_light: Vec::new(),
+        }
+    }
+
+    /// Writes the frame's data, growing buffers where needed.
+    pub(crate) fn upload(
+        &mut self,
+        context: &GpuContext,
+        g: &FrameGeometry,
+        frame_uniform: &FrameUniform,
+    ) {
+        let (device, queue) = (&context.device, &context.queue);
+        self.frame
+            .write(device, queue, bytemuck::bytes_of(frame_uniform));
+        self.media
+            .write(device, queue, bytemuck::cast_slice(&g.media));
+        self.lights
+            .write(device, queue, bytemuck::cast_slice(&g.lights));
+        self.materials
+            .write(device, queue, bytemuck::cast_slice(&g.materials));
+        let light_count = g.lights.len().max(1);
+        let mut light_bytes = vec![0u8; LIGHT_STRIDE * light_count];
+        for (i, bytes) in light_bytes.chunks_exact_mut(LIGHT_STRIDE).enumerate() {
+            let u = LightUniform {
+                index: i as u32,
+                _pad: [0; 3],
+            };
+            bytes[..16].copy_from_slice(bytemuck::bytes_of(&u));
+        }
+        self.light_params.write(device, queue, &light_bytes);
+        // Drawn triangles only when they changed (static scenes, or only lights moving).
+        if self.objects_generation != Some(g.objects_generation) {
+            self.objects
+                .write(device, queue, bytemuck::cast_slice(&g.objects));
+            self.objects_generation = Some(g.objects_generation);
+        }
+        while self.per_light.len() < g.per_light.len() {
+            self.per_light.push(LightBuffers::new());
+        }
+        for (l, b) in g.per_light.iter().zip(&mut self.per_light) {
+            b.volume
+                .write(device, queue, bytemuck::cast_slice(&l.volume));
+            b.dark_caps
+                .write(device, queue, bytemuck::cast_slice(&l.dark_caps));
+            b.flips.write(device, queue, bytemuck::cast_slice(&l.flips));
+            b.paper.write(device, queue, bytemuck::cast_slice(&l.paper));
+        }
+    }
+
+    /// The world bind group (frame uniform, media, lights, materials, and the per-light
+    /// uniform at a dynamic offset of [`LIGHT_STRIDE`] × light) of the uploaded frame.
+    pub(crate) fn world_group(
+        &self,
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+    ) -> wgpu::BindGroup {
+        let per_light = wgpu::BufferBinding {
+            buffer: self.light_params.buffer(),
+            offset: 0,
+            size: wgpu::BufferSize::new(std::mem::size_of::<LightUniform>() as u64),
+        };
+        crate::pipeline::bind_group(
+            device,
+            "world bind group",
+            layout,
+            &[
+                (0, self.frame.buffer().as_entire_binding()),
+                (1, self.media.buffer().as_entire_binding()),
+                (2, self.lights.buffer().as_entire_binding()),
+                (3, self.materials.buffer().as_entire_binding()),
+                (4, wgpu::BindingResource::Buffer(per_light)),
+            ],
+        )
+    }
+}
+
+/// The dynamic offset of light `index`'s uniform in the world bind group.
+pub(crate) fn light_offset(index: usize) -> [u32; 1] {
+    [(LIGHT_STRIDE * index) as u32]
 }
 
 #[cfg(test)]

@@ -52,9 +52,20 @@ pub struct FrameUniform {
     pub forward: [f32; 4],
     /// Lights, media slots used, has_global, evaluator ([`GpuMethod::code`]).
     pub counts: [u32; 4],
-    /// Node-pool capacity, max crossings per pixel, exact-mode work counters wanted (0/1),
-    /// unused.
+    /// Exact mode: the node-pool capacity, work counters wanted (0/1), two unused words
+    /// (written by the renderer, [`FrameUniform::with_lists`]).
     pub lists: [u32; 4],
+}
+
+impl FrameUniform {
+    /// This uniform with the exact mode's crossing-list fields: a pool of `capacity` nodes,
+    /// and whether the work counters are wanted.
+    pub fn with_lists(self, capacity: u32, work: bool) -> FrameUniform {
+        FrameUniform {
+            lists: [capacity, u32::from(work), 0, 0],
+            ..self
+        }
+    }
 }
 
 /// Rust twin of `MediumGpu` in `world.wgsl`.
@@ -964,7 +975,7 @@ mod tests {
     /// The size naga computes for the WGSL struct `name` of the renderer's module.
     fn wgsl_size(name: &str) -> u32 {
         use wgpu::naga;
-        let source = crate::renderer::exact_wgsl();
+        let source = crate::planes_exact::exact_wgsl();
         let module = naga::front::wgsl::parse_str(&source).expect("WGSL parses");
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).expect("layouts");
@@ -980,7 +991,7 @@ mod tests {
     /// module.
     fn wgsl_offsets(name: &str) -> Vec<(String, u32)> {
         use wgpu::naga;
-        let source = crate::renderer::exact_wgsl();
+        let source = crate::planes_exact::exact_wgsl();
         let module = naga::front::wgsl::parse_str(&source).expect("WGSL parses");
         let (_, ty) = module
             .types
@@ -1197,9 +1208,9 @@ mod tests {
                 );
             }
         }
-        let scene = crate::renderer::scene_wgsl();
-        let exact = crate::renderer::exact_wgsl();
-        let paper = crate::renderer::paper_wgsl();
+        let scene = crate::scene_pass::scene_wgsl();
+        let exact = crate::planes_exact::exact_wgsl();
+        let paper = crate::planes_paper::paper_wgsl();
         for (attributes, source, entry) in [
             (&OBJECT_ATTRIBUTES[..], &scene, "vs_object"),
             (&POSITION_ATTRIBUTES[..], &scene, "vs_volume"),

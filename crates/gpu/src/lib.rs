@@ -32,8 +32,11 @@
 //!   of segments.
 //! * [`frame_data`]: the GPU twins of the frame (camera, media, lights, materials) and the CPU
 //!   stages 1–2 (silhouettes, shadow planes, caps, the paper's order).
-//! * [`renderer`]: the per-frame pipeline (stages 3–5), exact, paper and compute shadow modes,
-//!   timings.
+//! * [`renderer`]: the public API and the per-frame list of stages.
+//! * [`scene_pass`]: stages 3–4 (depth pre-pass, fog, stencil shadow volumes, surface light,
+//!   Γ on lit surfaces) and the world and G-buffer bind groups.
+//! * [`planes_exact`], [`planes_paper`]: stage 5 in the exact mode (crossing lists and their
+//!   resolve) and the paper's mode (sorted planes and its stencil rule).
 //! * [`planes_compute`]: the compute mode's binning and per-pixel walk.
 //! * [`march`]: the march mode, the engines' baseline: shadow maps and a ray march.
 //! * [`work`]: hardware-independent work counters of a frame.
@@ -42,25 +45,32 @@
 //! * [`tonemap`]: the display transform (exposure, ACES/Reinhard/clamp, sRGB) as a GPU pass.
 //! * [`shaders`]: every WGSL source as compiled, for validation.
 //! * [`buffers`]: the frame-data buffers kept and rewritten across frames.
+//! * [`timing`]: stage names, GPU timestamps per pass, what each pass used.
+//! * `pipeline` (private): the descriptor helpers the passes share.
 
 pub mod border;
 pub mod buffers;
 pub mod context;
+mod error;
 pub mod frame_data;
 pub mod gamma;
 pub mod march;
+mod pipeline;
 pub mod planes_compute;
+pub mod planes_exact;
+pub mod planes_paper;
 pub mod renderer;
+pub mod scene_pass;
 pub mod shaders;
 pub mod target;
+pub mod timing;
 pub mod tonemap;
 pub mod work;
 pub use context::{ContextError, ContextOptions, GpuContext, test_context};
 pub use march::{MarchOptions, MarchOptionsError};
-pub use renderer::{
-    FrameStats, PassRecord, PassTime, RenderError, RenderOptions, Renderer, ShadowMode, StageTime,
-};
+pub use renderer::{FrameStats, RenderError, RenderOptions, Renderer, ShadowMode};
 pub use target::{BLEND_ADD, BLEND_SUBTRACT, HdrFormat, HdrTarget, ReadbackError};
+pub use timing::{PassRecord, PassTime, StageTime};
 pub use tonemap::ToneMapPass;
 /// The wgpu this crate is built on (for callers that pass wgpu types such as `Backends`).
 pub use wgpu;

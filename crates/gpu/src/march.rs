@@ -21,6 +21,9 @@
 
 use crate::GpuContext;
 use crate::buffers::StreamBuffer;
+use crate::pipeline::{
+    compute_pipeline, entry, pipeline_layout, shader, storage, storage_texture, texture, uniform,
+};
 use crate::target::HdrFormat;
 use glam::{DMat4, DVec3};
 
@@ -175,7 +178,7 @@ pub(crate) const RESOURCES: [&str; 6] = [
 
 /// The complete WGSL of the march module for radiance targets of `format`.
 pub fn march_wgsl(format: HdrFormat) -> String {
-    let mut s = crate::renderer::scene_wgsl();
+    let mut s = crate::scene_pass::scene_wgsl();
     s.push('\n');
     let name = match format {
         HdrFormat::Rgba16Float => "rgba16float",
@@ -326,23 +329,6 @@ pub(crate) struct MarchPass {
     )>,
 }
 
-fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty,
-        count: None,
-    }
-}
-
-fn storage() -> wgpu::BindingType {
-    wgpu::BindingType::Buffer {
-        ty: wgpu::BufferBindingType::Storage { read_only: true },
-        has_dynamic_offset: false,
-        min_binding_size: None,
-    }
-}
-
 fn sampler(device: &wgpu::Device, label: &'static str, filter: wgpu::FilterMode) -> wgpu::Sampler {
     device.create_sampler(&wgpu::SamplerDescriptor {
         label: Some(label),
@@ -371,58 +357,36 @@ impl MarchPass {
         format: HdrFormat,
     ) -> MarchPass {
         let device = &context.device;
+        let compute = wgpu::ShaderStages::COMPUTE;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("march mode bind group layout"),
             entries: &[
-                entry(
-                    0,
-                    wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                ),
-                entry(1, storage()),
-                entry(2, storage()),
+                entry(0, compute, uniform(false)),
+                entry(1, compute, storage(true)),
+                entry(2, compute, storage(true)),
                 entry(
                     3,
-                    wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2Array,
-                        multisampled: false,
-                    },
+                    compute,
+                    texture(
+                        wgpu::TextureSampleType::Depth,
+                        wgpu::TextureViewDimension::D2Array,
+                    ),
                 ),
                 entry(
                     4,
+                    compute,
                     wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                 ),
-                entry(
-                    5,
-                    wgpu::BindingType::StorageTexture {
-                        access: wgpu::StorageTextureAccess::WriteOnly,
-                        format: format.texture_format(),
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                ),
+                entry(5, compute, storage_texture(format.texture_format())),
             ],
         });
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("march mode (march.wgsl)"),
-            source: wgpu::ShaderSource::Wgsl(march_wgsl(format).into()),
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("march mode"),
-            bind_group_layouts: &[Some(world_layout), Some(gbuffer_layout), Some(&layout)],
-            immediate_size: 0,
-        });
-        let march = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("cs_march"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("cs_march"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let module = shader(device, "march mode (march.wgsl)", march_wgsl(format));
+        let pass_layout = pipeline_layout(
+            device,
+            "march mode",
+            &[world_layout, gbuffer_layout, &layout],
+        );
+        let march = compute_pipeline(device, &pass_layout, &module, "cs_march");
         let shadow_group_layout =
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("shadow map layer"),
@@ -437,15 +401,12 @@ impl MarchPass {
                     count: None,
                 }],
             });
-        let shadow_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("march shadow maps (march_shadow.wgsl)"),
-            source: wgpu::ShaderSource::Wgsl(shadow_wgsl().into()),
-        });
-        let shadow_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("march shadow maps"),
-            bind_group_layouts: &[Some(&shadow_group_layout)],
-            immediate_size: 0,
-        });
+        let shadow_module = shader(
+            device,
+            "march shadow maps (march_shadow.wgsl)",
+            shadow_wgsl().to_string(),
+        );
+        let shadow_layout = pipeline_layout(device, "march shadow maps", &[&shadow_group_layout]);
         let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("march shadow maps"),
             layout: Some(&shadow_layout),

@@ -30,6 +30,9 @@
 use crate::GpuContext;
 use crate::buffers::StreamBuffer;
 use crate::frame_data::{FrameGeometry, SurfaceGpu};
+use crate::pipeline::{
+    compute_pipeline, entry, pipeline_layout, shader, storage, storage_texture, uniform,
+};
 use crate::target::HdrFormat;
 
 pub use crate::border::TILE;
@@ -75,7 +78,7 @@ pub(crate) struct ComputeCounters {
 
 /// The complete WGSL of the compute-mode module for radiance targets of `format`.
 pub fn compute_wgsl(format: HdrFormat) -> String {
-    let mut s = crate::renderer::scene_wgsl();
+    let mut s = crate::scene_pass::scene_wgsl();
     s.push('\n');
     let name = match format {
         HdrFormat::Rgba16Float => "rgba16float",
@@ -116,23 +119,6 @@ pub(crate) const RESOURCES: [&str; 6] = [
     "radiance (storage)",
 ];
 
-fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty,
-        count: None,
-    }
-}
-
-fn storage(read_only: bool) -> wgpu::BindingType {
-    wgpu::BindingType::Buffer {
-        ty: wgpu::BufferBindingType::Storage { read_only },
-        has_dynamic_offset: false,
-        min_binding_size: None,
-    }
-}
-
 impl ComputePass {
     /// Compiles the compute passes for radiance targets of `format`, reading the world and
     /// G-buffer bind groups of the scene passes.
@@ -143,50 +129,29 @@ impl ComputePass {
         format: HdrFormat,
     ) -> ComputePass {
         let device = &context.device;
+        let compute = wgpu::ShaderStages::COMPUTE;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("compute mode bind group layout"),
             entries: &[
-                entry(
-                    0,
-                    wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                ),
-                entry(1, storage(true)),
-                entry(2, storage(false)),
-                entry(3, storage(false)),
-                entry(4, storage(false)),
-                entry(
-                    5,
-                    wgpu::BindingType::StorageTexture {
-                        access: wgpu::StorageTextureAccess::WriteOnly,
-                        format: format.texture_format(),
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                ),
+                entry(0, compute, uniform(false)),
+                entry(1, compute, storage(true)),
+                entry(2, compute, storage(false)),
+                entry(3, compute, storage(false)),
+                entry(4, compute, storage(false)),
+                entry(5, compute, storage_texture(format.texture_format())),
             ],
         });
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("compute mode (planes_compute.wgsl)"),
-            source: wgpu::ShaderSource::Wgsl(compute_wgsl(format).into()),
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("compute mode"),
-            bind_group_layouts: &[Some(world_layout), Some(gbuffer_layout), Some(&layout)],
-            immediate_size: 0,
-        });
-        let make = |entry: &str| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
+        let module = shader(
+            device,
+            "compute mode (planes_compute.wgsl)",
+            compute_wgsl(format),
+        );
+        let pass_layout = pipeline_layout(
+            device,
+            "compute mode",
+            &[world_layout, gbuffer_layout, &layout],
+        );
+        let make = |entry_point: &str| compute_pipeline(device, &pass_layout, &module, entry_point);
         ComputePass {
             bin_count: make("cs_bin_count"),
             scan: make("cs_scan"),

@@ -22,7 +22,7 @@ const SIGN_BIT: u32 = 0x80000000u;
 // same strict depth comparison): the walk then starts from a count consistent with its list.
 @group(2) @binding(3) var stencil: texture_2d<u32>;
 @group(2) @binding(4) var scene_depth: texture_depth_2d;
-// Work counters (frame.lists.z = 1): per pixel, summed over lights, the flip-surface fragments
+// Work counters (frame.lists.y = 1): per pixel, summed over lights, the flip-surface fragments
 // rasterized, the crossing-list length resolved and the Γ evaluations of stages 4 and 5.
 @group(2) @binding(5) var<storage, read_write> pixel_work: array<atomic<u32>>;
 
@@ -54,7 +54,7 @@ fn vs_flip(v: FlipVertex) -> FlipVarying {
 fn fs_append(in: FlipVarying) {
     let pixel = in.clip.xy;
     let texel = vec2<i32>(pixel);
-    if frame.lists.z == 1u {
+    if frame.lists.y == 1u {
         atomicAdd(&pixel_work[work_index(texel)], 1u);
     }
     let o = camera_pos();
@@ -101,7 +101,7 @@ fn fs_resolve(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
     let texel = vec2<i32>(pixel.xy);
     let width = u32(frame.up.w);
     var cursor = atomicLoad(&heads[u32(texel.y) * width + u32(texel.x)]);
-    let counting = frame.lists.z == 1u;
+    let counting = frame.lists.y == 1u;
     if cursor == 0u && !counting {
         discard;
     }

@@ -290,3 +290,99 @@ pub(crate) fn read_buffer(
     buffer.unmap();
     Ok(bytes)
 }
+
+/// The size-dependent targets of a frame: the radiance target, the G-buffer of the depth
+/// pre-pass (P and its distance along the primary ray; the viewer-facing normal and the
+/// material) and the depth-stencil buffer, with the views and the bind group the passes read
+/// them through.
+pub(crate) struct FrameTargets {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+    /// The radiance target.
+    pub hdr: HdrTarget,
+    /// G-buffer 0: P (xyz) and its distance (w, −1 for background pixels).
+    pub gbuffer_position: wgpu::TextureView,
+    /// G-buffer 1: the viewer-facing geometric normal (xyz) and the material (w).
+    pub gbuffer_normal: wgpu::TextureView,
+    /// Depth and stencil, for attachments.
+    pub depth_view: wgpu::TextureView,
+    /// The depth aspect alone, sampled by the exact mode's append pass.
+    pub depth_only_view: wgpu::TextureView,
+    /// The stencil aspect alone, read by the exact mode's resolve pass.
+    pub stencil_view: wgpu::TextureView,
+    /// Both G-buffer textures, for the passes after the pre-pass.
+    pub gbuffer_group: wgpu::BindGroup,
+    /// The G-buffer and depth-stencil textures the views are of.
+    _textures: [wgpu::Texture; 3],
+}
+
+impl FrameTargets {
+    /// Targets of `width` × `height` with a radiance target of `hdr_format` and a
+    /// depth-stencil buffer of `depth_format`, bound through `gbuffer_layout`.
+    pub(crate) fn new(
+        context: &GpuContext,
+        width: u32,
+        height: u32,
+        hdr_format: HdrFormat,
+        depth_format: wgpu::TextureFormat,
+        gbuffer_layout: &wgpu::BindGroupLayout,
+    ) -> FrameTargets {
+        let device = &context.device;
+        let texture = |label: &str, format: wgpu::TextureFormat| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        let position = texture(
+            "gbuffer position+distance",
+            wgpu::TextureFormat::Rgba32Float,
+        );
+        let normal = texture("gbuffer normal+material", wgpu::TextureFormat::Rgba32Float);
+        let depth_stencil = texture("depth-stencil", depth_format);
+        let aspect_view = |label: &str, aspect: wgpu::TextureAspect| {
+            depth_stencil.create_view(&wgpu::TextureViewDescriptor {
+                label: Some(label),
+                aspect,
+                ..Default::default()
+            })
+        };
+        let gbuffer_position = position.create_view(&Default::default());
+        let gbuffer_normal = normal.create_view(&Default::default());
+        let gbuffer_group = crate::pipeline::bind_group(
+            device,
+            "gbuffer bind group",
+            gbuffer_layout,
+            &[
+                (0, wgpu::BindingResource::TextureView(&gbuffer_position)),
+                (1, wgpu::BindingResource::TextureView(&gbuffer_normal)),
+            ],
+        );
+        FrameTargets {
+            width,
+            height,
+            hdr: HdrTarget::new(context, width, height, hdr_format),
+            gbuffer_position,
+            gbuffer_normal,
+            depth_view: depth_stencil.create_view(&Default::default()),
+            depth_only_view: aspect_view("depth-only view", wgpu::TextureAspect::DepthOnly),
+            stencil_view: aspect_view("stencil view", wgpu::TextureAspect::StencilOnly),
+            gbuffer_group,
+            _textures: [position, normal, depth_stencil],
+        }
+    }
+}

@@ -11,6 +11,10 @@
 use scene::tonemap::{ToneMap, ToneMapping};
 
 use crate::GpuContext;
+use crate::pipeline::{
+    self, RenderPipelineDesc, bind_group, color_attachment, color_target, entry, render_pipeline,
+    texture,
+};
 
 /// Rust twin of `ToneMapUniform` in `tonemap.wgsl`.
 #[repr(C)]
@@ -55,61 +59,28 @@ impl ToneMapPass {
     pub fn new(context: &GpuContext, output: wgpu::TextureFormat) -> ToneMapPass {
         let device = &context.device;
         let module = device.create_shader_module(wgpu::include_wgsl!("tonemap.wgsl"));
+        let fragment = wgpu::ShaderStages::FRAGMENT;
+        let float = wgpu::TextureSampleType::Float { filterable: false };
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap bind group layout"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
+                entry(0, fragment, pipeline::uniform(false)),
+                entry(1, fragment, texture(float, wgpu::TextureViewDimension::D2)),
             ],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("tonemap pipeline layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("tonemap pipeline"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
+        let pipeline = render_pipeline(
+            device,
+            RenderPipelineDesc {
+                label: "tonemap pipeline",
                 module: &module,
-                entry_point: Some("vs_fullscreen"),
-                compilation_options: Default::default(),
+                vs: "vs_fullscreen",
+                fs: Some("fs_tonemap"),
                 buffers: &[],
+                targets: &[color_target(output, None)],
+                depth_stencil: None,
+                layouts: &[&layout],
             },
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_tonemap"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: output,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            multiview_mask: None,
-            cache: None,
-        });
+        );
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tonemap uniform"),
             size: std::mem::size_of::<ToneMapUniform>() as u64,
@@ -138,35 +109,23 @@ impl ToneMapPass {
         context
             .queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
-        let bind_group = context
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("tonemap bind group"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: self.uniform.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(hdr),
-                    },
-                ],
-            });
+        let bind_group = bind_group(
+            &context.device,
+            "tonemap bind group",
+            &self.layout,
+            &[
+                (0, self.uniform.as_entire_binding()),
+                (1, wgpu::BindingResource::TextureView(hdr)),
+            ],
+        );
         encoder.push_debug_group("tonemap");
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("tonemap pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: output,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
+                color_attachments: &[Some(color_attachment(
+                    output,
+                    wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                ))],
                 depth_stencil_attachment: None,
                 timestamp_writes: None,
                 occlusion_query_set: None,

@@ -32,8 +32,7 @@ struct FrameParams {
     // number of lights, number of media slots used (global + bounded), has_global (0/1),
     // evaluator: EVAL_GL16, EVAL_GL8 or EVAL_TAYLOR4 (GpuMethod::code)
     counts: vec4<u32>,
-    // capacity of the crossing-list pool (nodes), max crossings per pixel, exact mode's work
-    // counters wanted (0/1), 0
+    // exact mode: capacity of the crossing-list pool (nodes), work counters wanted (0/1), 0, 0
     lists: vec4<u32>,
 }
 

@@ -59,3 +59,44 @@ fn a_reused_renderer_draws_what_a_fresh_one_draws() {
         assert!(a.rgb.iter().any(|p| p[1] > 0.01), "{name}: black frame");
     }
 }
+
+/// A crossing-list pool of one node per pixel overflows on two-pens (several crossings per
+/// pixel in the pens' shadows): `render` grows it and renders again until nothing is
+/// dropped, and the grown pool is kept, so the next `render_frame` drops nothing either.
+#[test]
+fn an_overflowing_pool_grows_until_the_frame_is_whole() {
+    let Some(context) = gpu::test_context() else {
+        return;
+    };
+    let frame = scene::builtin::load("two-pens").unwrap().frame(0.0);
+    let (w, h) = (64, 48);
+    let small = RenderOptions {
+        nodes_per_pixel: 1,
+        ..Default::default()
+    };
+    let mut grown = Renderer::new(&context);
+    let first = grown.render_frame(&context, &frame, w, h, &small).unwrap();
+    assert!(
+        first.list_overflow > 0,
+        "one node per pixel must overflow on two-pens ({} nodes written)",
+        first.list_nodes
+    );
+    let (image, stats) = grown.render(&context, &frame, w, h, &small).unwrap();
+    assert_eq!(
+        stats.list_overflow, 0,
+        "render returned a frame that dropped crossings"
+    );
+    let again = grown.render_frame(&context, &frame, w, h, &small).unwrap();
+    assert_eq!(again.list_overflow, 0, "the grown pool was not kept");
+    let (roomy, _) = Renderer::new(&context)
+        .render(&context, &frame, w, h, &RenderOptions::default())
+        .unwrap();
+    let a = cpu::Image::from_pixels(w as usize, h as usize, image).unwrap();
+    let b = cpu::Image::from_pixels(w as usize, h as usize, roomy).unwrap();
+    let m = cpu::diff::compare(&a, &b).unwrap();
+    // Same crossings, same draws: only the order of ties among a pixel's crossings may differ.
+    assert!(
+        m.relative_rmse <= 1e-6,
+        "grown pool against a roomy one: {m:?}"
+    );
+}

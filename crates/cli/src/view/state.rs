@@ -52,8 +52,6 @@ pub struct ViewState {
     pub march: gpu::MarchOptions,
     /// Exposure, stops (starts at the scene's).
     pub exposure: f64,
-    /// Crossing-list nodes per pixel asked of the renderer (exact mode); grows on overflow.
-    pub nodes_per_pixel: u32,
     /// The GPU renderer's resolution scale (the panel's), in [`MIN_SCALE`, 1]: frames are
     /// rendered at this fraction of the window's size per axis and stretched over it.
     pub resolution_scale: f64,
@@ -81,7 +79,6 @@ impl ViewState {
             shadow_mode,
             method,
             march: gpu::MarchOptions::default(),
-            nodes_per_pixel: RenderOptions::default().nodes_per_pixel,
             resolution_scale: 1.0,
             lights_on: vec![true; lights],
             dirty: true,
@@ -233,23 +230,11 @@ impl ViewState {
         RenderOptions {
             shadow_mode: self.shadow_mode,
             method: self.method,
-            nodes_per_pixel: self.nodes_per_pixel,
             work: false,
             march: self.march,
+            // The renderer grows the exact mode's pool itself ([`gpu::Renderer::render_complete`]).
+            ..RenderOptions::default()
         }
-    }
-
-    /// After a frame of `pixels` pixels whose crossing lists dropped `list_overflow` nodes:
-    /// doubles the pool and returns true (render the frame again) while the pool stays under
-    /// half of the device's largest storage binding, `max_binding` bytes (8 bytes a node), as
-    /// `gpu::Renderer::render` does.
-    pub fn grow_node_pool(&mut self, list_overflow: u32, pixels: u64, max_binding: u64) -> bool {
-        let bytes = pixels * u64::from(self.nodes_per_pixel) * 8;
-        if list_overflow == 0 || bytes >= max_binding / 2 {
-            return false;
-        }
-        self.nodes_per_pixel = self.nodes_per_pixel.saturating_mul(2);
-        true
     }
 }
 
@@ -354,19 +339,6 @@ mod tests {
         assert_eq!(s.resolution_scale, MIN_SCALE);
         s.set_resolution_scale(3.0);
         assert_eq!(s.render_size(80, 60), (80, 60));
-    }
-
-    #[test]
-    fn node_pool_doubles_until_half_the_binding_limit() {
-        let mut s = state();
-        let n0 = s.nodes_per_pixel;
-        assert!(!s.grow_node_pool(0, 100, 1 << 30), "no overflow, no growth");
-        assert!(s.grow_node_pool(5, 100, 1 << 30));
-        assert_eq!(s.nodes_per_pixel, 2 * n0);
-        // 100 px × 2 n0 nodes × 8 B at or over half the binding: stop.
-        let limit = 2 * 100 * u64::from(s.nodes_per_pixel) * 8;
-        assert!(!s.grow_node_pool(5, 100, limit));
-        assert_eq!(s.render_options().nodes_per_pixel, 2 * n0);
     }
 
     #[test]

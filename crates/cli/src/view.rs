@@ -5,7 +5,7 @@
 //! Each redraw advances the scene time (real time, pausable; a fixed 1/30 s per frame with
 //! `--frames`), evaluates `Scene::frame(t)`, replaces its camera by the viewer's (the scene's
 //! own until the mouse or WASD takes over) and its exposure by the viewer's, renders it with
-//! [`gpu::Renderer::render_frame`] into the renderer's HDR target, tone-maps that target into
+//! [`gpu::Renderer::render_complete`] into the renderer's HDR target, tone-maps that target into
 //! the window's surface texture with [`gpu::ToneMapPass`], and presents it. The window is made
 //! with winit 0.30; the adapter is chosen to be able to present to it
 //! ([`gpu::GpuContext::for_surface`]).

@@ -7,7 +7,7 @@
 //! calls use the frame's own element counts, so the unused tail is never read; storage
 //! buffers are read only up to the counts in the frame uniform.
 //!
-//! [`FrameBuffers`] holds the renderer's: the frame uniform, the media, lights and materials,
+//! The renderer's `FrameBuffers` holds the frame uniform, the media, lights and materials,
 //! the per-light uniforms, the drawn triangles and each light's stage-2 vertex streams.
 
 use crate::GpuContext;

@@ -12,7 +12,8 @@
 //!
 //! The image is the radiance model of crates/cpu (its crate documentation), which the tests
 //! hold the GPU to (relative RMSE ≤ 1% on every built-in scene). For a window, render with
-//! [`Renderer::render_frame`] and draw [`Renderer::hdr_target`] to the surface with
+//! [`Renderer::render_complete`] (or [`Renderer::render_frame`], one pass over the frame) and
+//! draw [`Renderer::hdr_target`] to the surface with
 //! [`ToneMapPass`].
 //!
 //! An engine that has its own device wraps it with [`GpuContext::from_device`]; the renderer
@@ -34,7 +35,7 @@
 //!   stages 1–2 (silhouettes, shadow planes, caps, the paper's order).
 //! * [`renderer`]: the public API and the per-frame list of stages.
 //! * [`scene_pass`]: stages 3–4 (depth pre-pass, fog, stencil shadow volumes, surface light,
-//!   Γ on lit surfaces) and the world and G-buffer bind groups.
+//!   Γ on lit surfaces) and the layouts of the world and G-buffer bind groups.
 //! * [`planes_exact`], [`planes_paper`]: stage 5 in the exact mode (crossing lists and their
 //!   resolve) and the paper's mode (sorted planes and its stencil rule).
 //! * [`planes_compute`]: the compute mode's binning and per-pixel walk.

@@ -5,9 +5,9 @@
 //! segment ends and −Γ(O→X) where one starts: exact in 3D, and order-independent
 //! (docs/math.md §5).
 //!
-//! The lists hold up to [`crate::border::MAX_PIXEL_CROSSINGS`] crossings per pixel in the
-//! resolve; the node pool is sized in nodes per pixel and grows when a frame overflows it
-//! ([`crate::Renderer::render`]).
+//! The resolve holds up to [`crate::border::MAX_PIXEL_CROSSINGS`] crossings per pixel; the
+//! node pool is sized in nodes per pixel. The renderer doubles it after a frame that
+//! overflowed it, and [`crate::Renderer::render_complete`] renders that frame again.
 
 use crate::GpuContext;
 use crate::frame_data::{FLIP_ATTRIBUTES, FlipVertex};
@@ -228,12 +228,13 @@ impl ExactPass {
         self.lists = None;
     }
 
-    /// The node pool's capacity in nodes (0 before the first exact frame).
+    /// The node pool's capacity in nodes (0 while there are no lists: before the first exact
+    /// frame at the present size).
     pub(crate) fn capacity(&self) -> u32 {
         self.lists.as_ref().map_or(0, |l| l.capacity)
     }
 
-    /// The pool's nodes per pixel (0 before the first exact frame).
+    /// The pool's nodes per pixel (0 while there are no lists).
     pub(crate) fn nodes_per_pixel(&self) -> u32 {
         self.lists.as_ref().map_or(0, |l| l.nodes_per_pixel)
     }

@@ -13,7 +13,8 @@
 //!    the light and view paths by the exact optical depth;
 //! 4. **Γ on lit surfaces** (GPU): where the stencil is 0, Γ(O→P) summed over the view ray's
 //!    media pieces (P at 10⁶(1 + |OS|) for background pixels);
-//! 5. **shadow planes** (GPU), in one of three [`ShadowMode`]s:
+//! 5. **shadow planes** (GPU), in one of four [`ShadowMode`]s (`march`, the
+//!    engines' baseline of shadow maps and a ray march, is [`crate::march`]):
 //!    * `exact`: every flip-surface crossing in front of P is appended to a per-pixel linked
 //!      list (node pool + atomic counter); a resolve pass sorts each pixel's crossings and walks
 //!      the count from P's stencil state toward the camera, adding +Γ(O→X) where a lit segment
@@ -41,8 +42,10 @@
 //!
 //! Each stage's passes live in their own file beside their WGSL: [`crate::scene_pass`]
 //! (stages 3–4), [`crate::planes_exact`], [`crate::planes_paper`], [`crate::planes_compute`]
-//! and [`crate::march`] (stage 5); [`crate::timing`] times them. This file holds the public
-//! API and [`Renderer::render_frame`], which reads as the list of stages.
+//! and [`crate::march`] (stage 5); [`crate::timing`] times them, and [`crate::buffers`] and [`crate::target`] hold
+//! the buffers and targets they share. This file holds the renderer's API (the errors are
+//! in `error.rs`, the timing records in [`crate::timing`]) and `encode_and_submit`, which
+//! reads as the list of stages.
 //!
 //! The renderer does not assume headless: [`Renderer::render_frame`] renders a frame into its HDR
 //! target and [`crate::ToneMapPass`] maps that to any surface; [`Renderer::render`] also reads
@@ -139,8 +142,9 @@ pub struct RenderOptions {
     /// homogeneous medium, with the paper's constant R in bounded media; Gauss–Legendre 16
     /// with exact light paths elsewhere, height-fog pieces included, as in crates/cpu).
     pub method: GpuMethod,
-    /// Crossing-list pool size in nodes per pixel (exact mode), default 8; the pool grows by
-    /// itself when a frame overflows it.
+    /// Crossing-list pool size in nodes per pixel (exact mode), default 8: the least the
+    /// renderer allocates. After a frame that overflowed it the renderer doubles the pool for
+    /// its next frames at that size ([`Renderer::render_complete`] renders that frame again).
     pub nodes_per_pixel: u32,
     /// Collect [`FrameStats::work`] (hardware-independent work counters per pixel; costs a
     /// readback of a few bytes per pixel). Default off.
@@ -173,8 +177,9 @@ pub struct FrameStats {
     pub flip_surfaces: usize,
     /// Crossing-list nodes written (exact mode).
     pub list_nodes: u32,
-    /// Crossings dropped because the node pool was full (the frame was re-rendered with a
-    /// larger pool when this happened in [`Renderer::render`]).
+    /// Crossings dropped because the node pool (exact mode) or the tile lists (compute mode)
+    /// were full; [`Renderer::render_complete`] and [`Renderer::render`] render such a frame
+    /// again with larger ones.
     pub list_overflow: u32,
     /// Pixels with more crossings than the resolve holds (64).
     pub pixel_overflow: u32,
@@ -206,7 +211,8 @@ pub struct Renderer {
     cache: GeometryCache,
     buffers: FrameBuffers,
     timestamps: Option<Timestamps>,
-    /// The exact mode's pool in nodes per pixel, as grown after frames that overflowed it.
+    /// The exact mode's pool in nodes per pixel, as grown after frames of the present size
+    /// that overflowed it (0: as the options ask).
     pool_nodes_per_pixel: u32,
 }
 
@@ -263,7 +269,9 @@ impl Renderer {
         {
             return;
         }
+        // A pool grown for another size starts again from the options' size.
         self.exact.forget_lists();
+        self.pool_nodes_per_pixel = 0;
         self.targets = Some(FrameTargets::new(
             context,
             width,
@@ -307,7 +315,6 @@ impl Renderer {
         options: &RenderOptions,
     ) -> Result<FrameStats, RenderError> {
         loop {
-            let pool = self.pool_nodes_per_pixel;
             let stats = self.render_frame(context, frame, width, height, options)?;
             let again = match options.shadow_mode {
                 // No lists to overflow.
@@ -317,8 +324,11 @@ impl Renderer {
                     stats.list_overflow > 0
                         && self.compute.as_ref().is_some_and(|c| c.can_grow(context))
                 }
-                // The pool was grown after the frame overflowed it.
-                ShadowMode::Exact => stats.list_overflow > 0 && self.pool_nodes_per_pixel > pool,
+                // The pool was grown past the frame's after the frame overflowed it.
+                ShadowMode::Exact => {
+                    stats.list_overflow > 0
+                        && self.pool_nodes_per_pixel > self.exact.nodes_per_pixel()
+                }
             };
             if !again {
                 return Ok(stats);
@@ -437,7 +447,7 @@ impl Renderer {
                 stats.pixel_overflow = c.overflowed;
                 stats.inconsistent_walks = c.negative;
                 if c.dropped > 0 && self.exact.can_grow(context) {
-                    self.pool_nodes_per_pixel = self.exact.nodes_per_pixel() * 2;
+                    self.pool_nodes_per_pixel = self.exact.nodes_per_pixel().max(1) * 2;
                 }
                 if options.work {
                     let words = self.exact.read_work(context)?;

@@ -2,8 +2,8 @@
 //! the ambient fog, and per light the z-fail stencil shadow volumes, Blinn–Phong where the
 //! stencil is 0 and Γ(O→P) where it is 0.
 //!
-//! They also own the two bind-group layouts every later pass reads the frame through: the
-//! world group (frame uniform, media, lights, materials, the per-light uniform at a dynamic
+//! They also own the layouts of the two bind groups the later passes read the frame through
+//! (the groups are made in `buffers.rs` and `target.rs`): the world group (frame uniform, media, lights, materials, the per-light uniform at a dynamic
 //! offset) and the G-buffer group.
 //!
 //! The stencil counts a light's shadow volume at each visible point (docs/architecture.md §5):
@@ -98,9 +98,11 @@ pub fn scene_wgsl() -> String {
 
 /// The scene passes' layouts and pipelines.
 pub(crate) struct ScenePass {
-    /// The world bind group's layout (group 0 of every pass).
+    /// The world bind group's layout (group 0 of every pass of the frame but the march
+    /// mode's shadow maps).
     pub world_layout: wgpu::BindGroupLayout,
-    /// The G-buffer bind group's layout (group 1 of every pass after the pre-pass).
+    /// The G-buffer bind group's layout (group 1 of the full-screen, shadow-plane and compute
+    /// passes).
     pub gbuffer_layout: wgpu::BindGroupLayout,
     /// The depth-stencil format: `Depth32FloatStencil8` where the device has it.
     pub depth_format: wgpu::TextureFormat,

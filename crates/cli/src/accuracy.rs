@@ -76,7 +76,7 @@ fn time_ns(m: Method, p: &Phase, grid: &[GridCase]) -> f64 {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(path) = &args.plot {
-        crate::render::require_format(path, cpu::image::FileFormat::Png, "--plot")?;
+        crate::io::require_format(path, cpu::image::FileFormat::Png, "--plot")?;
     }
     let grid = visible_grid(args.seed);
     let mut rows = Vec::new();

@@ -17,7 +17,8 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::render::{FrameRenderer, Settings, image_size, load_scene, write_image};
+use crate::io::{image_size, load_scene, write_image};
+use crate::render::{FrameRenderer, Settings};
 
 /// Arguments of `animate`.
 #[derive(clap::Args)]

@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long)]
     pub all: bool,
     /// Image size WxH in pixels (default: 800x600, the paper's).
-    #[arg(long, value_parser = crate::render::parse_size)]
+    #[arg(long, value_parser = crate::io::parse_size)]
     pub size: Option<(usize, usize)>,
     /// Measured frames per scene.
     #[arg(long, default_value_t = 30)]
@@ -456,7 +456,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--strip draws one scene: use it with one scene, not --all");
     }
     if let Some(path) = &args.strip {
-        crate::render::require_format(path, cpu::image::FileFormat::Png, "--strip")?;
+        crate::io::require_format(path, cpu::image::FileFormat::Png, "--strip")?;
     }
     if args.compare && args.reference.is_some() && names.len() > 1 {
         bail!("--reference gives one scene's reference: use it with one scene, not --all");

@@ -28,7 +28,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
-        crate::render::require_format(out, cpu::image::FileFormat::Png, "--out")?;
+        crate::io::require_format(out, cpu::image::FileFormat::Png, "--out")?;
     }
     let a = Image::read(&args.a)?;
     let b = Image::read(&args.b)?;

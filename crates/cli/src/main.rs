@@ -10,6 +10,7 @@ mod bench;
 mod compare;
 mod diff;
 mod inscatter;
+mod io;
 mod mesh_info;
 mod reference;
 mod render;

@@ -13,7 +13,7 @@ use anyhow::{Context, bail};
 use cpu::{ReferenceOptions, ReferenceOutput, World};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::render::{image_size, load_frame, parse_size, write_image};
+use crate::io::{image_size, load_frame, parse_size, write_image};
 
 /// Arguments of `reference`.
 #[derive(clap::Args)]
@@ -72,7 +72,7 @@ pub fn render_with_progress(
 pub fn run(args: Args) -> anyhow::Result<()> {
     cpu::image::FileFormat::from_path(&args.output)?;
     if let Some(path) = &args.noise_out {
-        crate::render::require_format(path, cpu::image::FileFormat::Exr, "--noise-out")?;
+        crate::io::require_format(path, cpu::image::FileFormat::Exr, "--noise-out")?;
     }
     if let Some(t) = args.target_noise
         && !(t > 0.0 && t.is_finite())

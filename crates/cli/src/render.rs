@@ -6,11 +6,13 @@
 //! `OUT.png` is tone-mapped with the scene's exposure and operator (sRGB, 8 bit); `OUT.exr` is
 //! linear HDR radiance (32-bit float).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
 use cpu::{AnalyticOptions, BoundedModel, Image, LitIntegration, ReferenceOptions, World};
+
+use crate::io::{image_size, load_frame, parse_size, write_image};
 
 /// Which renderer draws the frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -163,86 +165,6 @@ pub struct Args {
     /// Print the time spent preparing and rendering.
     #[arg(long)]
     pub timings: bool,
-}
-
-/// Parses "WxH".
-pub fn parse_size(s: &str) -> Result<(usize, usize), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("size '{s}' is not WxH (e.g. 800x600)"))?;
-    let w: usize = w
-        .trim()
-        .parse()
-        .map_err(|_| format!("width '{w}' is not a number"))?;
-    let h: usize = h
-        .trim()
-        .parse()
-        .map_err(|_| format!("height '{h}' is not a number"))?;
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("size {w}x{h} must be between 1x1 and 16384x16384"));
-    }
-    Ok((w, h))
-}
-
-/// Loads a scene by name or path and evaluates the frame at `time`.
-pub fn load_frame(scene_arg: &str, time: f64) -> anyhow::Result<(scene::Scene, scene::Frame)> {
-    if !time.is_finite() {
-        bail!("--time {time} is not a finite number of seconds");
-    }
-    let s = load_scene(scene_arg)?;
-    let frame = s.frame(time);
-    Ok((s, frame))
-}
-
-/// Loads a scene by built-in name or path, saying which on failure.
-pub fn load_scene(scene_arg: &str) -> anyhow::Result<scene::Scene> {
-    scene::load_with(scene_arg, crate::limits())
-        .with_context(|| format!("cannot load scene '{scene_arg}'"))
-}
-
-/// The image size: `--size` or the scene camera's resolution, within the image budget.
-pub fn image_size(
-    size: Option<(usize, usize)>,
-    frame: &scene::Frame,
-) -> anyhow::Result<(usize, usize)> {
-    let (w, h) = size.unwrap_or_else(|| {
-        let [w, h] = frame.camera.resolution();
-        (w as usize, h as usize)
-    });
-    crate::limits()
-        .check_image(w as u64, h as u64)
-        .with_context(|| format!("image size {w}x{h}"))?;
-    Ok((w, h))
-}
-
-/// Writes an image: PNG tone-mapped with `tm`, EXR linear.
-pub fn write_image(path: &Path, image: &Image, tm: &scene::ToneMapping) -> anyhow::Result<()> {
-    match cpu::image::FileFormat::from_path(path)? {
-        cpu::image::FileFormat::Exr => image.write_exr(path)?,
-        cpu::image::FileFormat::Png => {
-            let bytes = image.to_rgb8(|p| tm.encode_u8(p));
-            cpu::image::write_png_srgb8(path, image.width, image.height, &bytes)?;
-        }
-    }
-    Ok(())
-}
-
-/// Checks that `path`, given to `option`, names a file of `format` (by its extension), before
-/// any work is done.
-pub fn require_format(
-    path: &Path,
-    format: cpu::image::FileFormat,
-    option: &str,
-) -> anyhow::Result<()> {
-    let found = cpu::image::FileFormat::from_path(path)?;
-    if found != format {
-        let ext = match format {
-            cpu::image::FileFormat::Exr => ".exr",
-            cpu::image::FileFormat::Png => ".png",
-        };
-        bail!("{option} '{}' must be a {ext} file", path.display());
-    }
-    Ok(())
 }
 
 /// Opens the GPU, or says on stderr why not and that the analytic CPU renderer is used instead.

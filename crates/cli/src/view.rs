@@ -102,7 +102,7 @@ pub struct Args {
     /// A built-in scene name (see `crepuscular scenes`) or a scene file (.toml, .gltf, .glb).
     pub scene: String,
     /// Window size WxH in physical pixels (default: the scene's resolution).
-    #[arg(long, value_parser = crate::render::parse_size)]
+    #[arg(long, value_parser = crate::io::parse_size)]
     pub size: Option<(usize, usize)>,
     /// Shadow mode at start (M cycles exact, paper, compute, march).
     #[arg(long, value_enum, default_value_t = Mode::Exact)]
@@ -1056,7 +1056,7 @@ impl App {
             let rgb = target.read_rgb(&gpu.context)?;
             cpu::Image::from_pixels(last.width as usize, last.height as usize, rgb)?
         };
-        crate::render::write_image(path, &image, &last.tone_mapping)?;
+        crate::io::write_image(path, &image, &last.tone_mapping)?;
         eprintln!(
             "wrote {} ({}x{}, t = {:.3} s, {}, EV {:+.1})",
             path.display(),

@@ -31,14 +31,14 @@ pub struct Args {
     pub frames: u32,
     /// Shadow mode: exact (per-pixel lists), paper (sorted planes, stencil rule), compute
     /// (tile-binned planes, per-pixel walk) or march (shadow maps and a ray march).
-    #[arg(long, default_value = "exact")]
-    pub shadow_mode: String,
+    #[arg(long, default_value = "exact", value_parser = crate::io::parse_shadow_mode)]
+    pub shadow_mode: ShadowMode,
     /// March mode's settings.
     #[command(flatten)]
     pub march: crate::render::MarchArgs,
     /// Γ evaluator of the GPU renderer: gl16, gl8 or taylor4 (the paper's).
-    #[arg(long, default_value = "gl16")]
-    pub evaluator: String,
+    #[arg(long, default_value = "gl16", value_parser = crate::io::parse_gpu_evaluator)]
+    pub evaluator: gpu::gamma::GpuMethod,
     /// Print JSON (one object, or an array with --all) instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -427,12 +427,7 @@ fn print_table(r: &BenchReport) {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mode = ShadowMode::parse(&args.shadow_mode)?;
-    let evaluator = scatter::Method::parse(&args.evaluator)
-        .with_context(|| format!("--evaluator '{}'", args.evaluator))?;
-    let Some(method) = crate::render::gpu_method_of(evaluator) else {
-        bail!("--evaluator {evaluator}: the gpu renderer evaluates Γ with gl16, gl8 or taylor4");
-    };
+    let (mode, method) = (args.shadow_mode, args.evaluator);
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }

@@ -1,5 +1,6 @@
-//! What the subcommands share to read scenes and write images: image sizes, scenes by name
-//! or path, image files by extension.
+//! What the subcommands share to read their options, scenes and images: image sizes, shadow
+//! modes and evaluators (the same parsers in `render`, `animate`, `bench` and `view`), scenes
+//! by name or path, image files by extension.
 
 use std::path::Path;
 
@@ -84,4 +85,34 @@ pub fn require_format(
         bail!("{option} '{}' must be a {ext} file", path.display());
     }
     Ok(())
+}
+
+/// Parses `--shadow-mode`: exact, paper, compute or march.
+pub fn parse_shadow_mode(s: &str) -> Result<gpu::ShadowMode, String> {
+    gpu::ShadowMode::parse(s).map_err(|e| e.to_string())
+}
+
+/// Parses `--evaluator` for any renderer: taylor4, gl8, gl16, gl8-f32, gl16-f32, exact,
+/// quadrature.
+pub fn parse_evaluator(s: &str) -> Result<scatter::Method, String> {
+    scatter::Method::parse(s).map_err(|e| e.to_string())
+}
+
+/// Parses `--evaluator` for the GPU renderer: gl16, gl8 or taylor4 (the f32 names are the
+/// same WGSL code).
+pub fn parse_gpu_evaluator(s: &str) -> Result<gpu::gamma::GpuMethod, String> {
+    let method = parse_evaluator(s)?;
+    gpu_method_of(method)
+        .ok_or_else(|| format!("{method}: the gpu renderer evaluates Γ with gl16, gl8 or taylor4"))
+}
+
+/// The GPU twin of a CPU evaluator, if the GPU renderer has one (the f32 names map to the same
+/// WGSL code, which is f32 throughout).
+pub fn gpu_method_of(method: scatter::Method) -> Option<gpu::gamma::GpuMethod> {
+    match method {
+        scatter::Method::Gl16 | scatter::Method::Gl16F32 => Some(gpu::gamma::GpuMethod::Gl16),
+        scatter::Method::Gl8 | scatter::Method::Gl8F32 => Some(gpu::gamma::GpuMethod::Gl8),
+        scatter::Method::Taylor4 => Some(gpu::gamma::GpuMethod::Taylor4),
+        _ => None,
+    }
 }

@@ -9,10 +9,13 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use cpu::{AnalyticOptions, BoundedModel, Image, LitIntegration, ReferenceOptions, World};
 
-use crate::io::{image_size, load_frame, parse_size, write_image};
+use crate::io::{
+    gpu_method_of, image_size, load_frame, parse_evaluator, parse_shadow_mode, parse_size,
+    write_image,
+};
 
 /// Which renderer draws the frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -99,8 +102,8 @@ pub struct Settings {
     /// Shadow mode of the gpu renderer: exact (per-pixel lists), paper (the paper's sorted
     /// planes and stencil rule), compute (tile-binned planes and a per-pixel walk in compute
     /// shaders) or march (the engines' baseline: shadow maps and a ray march).
-    #[arg(long, default_value = "exact")]
-    pub shadow_mode: String,
+    #[arg(long, default_value = "exact", value_parser = parse_shadow_mode)]
+    pub shadow_mode: gpu::ShadowMode,
     /// March mode's settings.
     #[command(flatten)]
     pub march: MarchArgs,
@@ -108,8 +111,8 @@ pub struct Settings {
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(usize, usize)>,
     /// In-scattering evaluator: taylor4, gl8, gl16, gl8-f32, gl16-f32, exact, quadrature.
-    #[arg(long, default_value = "gl16")]
-    pub evaluator: String,
+    #[arg(long, default_value = "gl16", value_parser = parse_evaluator)]
+    pub evaluator: scatter::Method,
     /// Lit sub-segment integration (cpu renderer) [default: direct].
     #[arg(long, value_enum)]
     pub lit: Option<Lit>,
@@ -130,12 +133,10 @@ const DEFAULT_SPP: u32 = 256;
 const DEFAULT_TILE: usize = 16;
 
 impl Settings {
-    /// Parses the evaluator and the shadow mode, and checks `--spp` for the reference
-    /// renderer: the checks that need no scene, done before one is loaded.
+    /// The evaluator and the shadow mode, after checking the march options, `--tile` and
+    /// `--spp`: the checks that need no scene, done before one is loaded.
     pub fn check(&self) -> anyhow::Result<(scatter::Method, gpu::ShadowMode)> {
-        let method = scatter::Method::parse(&self.evaluator)
-            .with_context(|| format!("--evaluator '{}'", self.evaluator))?;
-        let shadow_mode = gpu::ShadowMode::parse(&self.shadow_mode)?;
+        let (method, shadow_mode) = (self.evaluator, self.shadow_mode);
         self.march.options()?;
         if self.tile == Some(0) {
             bail!("--tile 0: the screen tile size must be at least 1 pixel");
@@ -186,17 +187,6 @@ pub fn software_adapter_note(adapter: &str) -> String {
         "the only GPU adapter, {adapter}, is a software rasterizer: drawing with the analytic \
          CPU renderer, which is faster here (--renderer gpu uses the adapter anyway)"
     )
-}
-
-/// The GPU twin of a CPU evaluator, if the GPU renderer has one (the f32 names map to the same
-/// WGSL code, which is f32 throughout).
-pub fn gpu_method_of(method: scatter::Method) -> Option<gpu::gamma::GpuMethod> {
-    match method {
-        scatter::Method::Gl16 | scatter::Method::Gl16F32 => Some(gpu::gamma::GpuMethod::Gl16),
-        scatter::Method::Gl8 | scatter::Method::Gl8F32 => Some(gpu::gamma::GpuMethod::Gl8),
-        scatter::Method::Taylor4 => Some(gpu::gamma::GpuMethod::Taylor4),
-        _ => None,
-    }
 }
 
 /// The renderer a [`Settings`] chose, opened once and kept for any number of frames (the GPU

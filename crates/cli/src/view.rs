@@ -62,20 +62,6 @@ use input::{CONTROLS, action_for_key, movement_for_key, wheel_lines};
 use panel::{PanelModel, Request};
 use state::{Effect, ViewState, screenshot_path};
 
-/// Stage-5 mode (`--shadow-mode`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Mode {
-    /// Per-pixel crossing lists, sorted and walked (exact).
-    Exact,
-    /// The paper's sorted planes and stencil rule.
-    Paper,
-    /// Tile-binned flip surfaces and a per-pixel walk in compute shaders.
-    Compute,
-    /// The engines' baseline: shadow maps and a ray march (`--march-steps`,
-    /// `--shadow-map-size`, `--march-taps`).
-    March,
-}
-
 /// Which renderer draws the window (`--renderer`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ViewRenderer {
@@ -83,17 +69,6 @@ pub enum ViewRenderer {
     Gpu,
     /// The analytic CPU renderer, drawn into the window without a GPU.
     Cpu,
-}
-
-/// Γ evaluator (`--evaluator`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Evaluator {
-    /// 16-node Gauss–Legendre.
-    Gl16,
-    /// 8-node Gauss–Legendre.
-    Gl8,
-    /// The paper's degree-4 Taylor formula (where its assumptions hold; gl16 elsewhere).
-    Taylor4,
 }
 
 /// Arguments of `view`.
@@ -105,14 +80,14 @@ pub struct Args {
     #[arg(long, value_parser = crate::io::parse_size)]
     pub size: Option<(usize, usize)>,
     /// Shadow mode at start (M cycles exact, paper, compute, march).
-    #[arg(long, value_enum, default_value_t = Mode::Exact)]
-    pub shadow_mode: Mode,
+    #[arg(long, default_value = "exact", value_parser = crate::io::parse_shadow_mode)]
+    pub shadow_mode: ShadowMode,
     /// March mode's settings.
     #[command(flatten)]
     pub march: crate::render::MarchArgs,
     /// In-scattering evaluator at start (E cycles gl16, gl8, taylor4).
-    #[arg(long, value_enum, default_value_t = Evaluator::Gl16)]
-    pub evaluator: Evaluator,
+    #[arg(long, default_value = "gl16", value_parser = crate::io::parse_gpu_evaluator)]
+    pub evaluator: GpuMethod,
     /// Scene time at start, seconds.
     #[arg(long, default_value_t = 0.0)]
     pub time: f64,
@@ -214,21 +189,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             (w, h)
         }
     };
-    let mut state = ViewState::new(
-        scene,
-        args.time,
-        match args.shadow_mode {
-            Mode::Exact => ShadowMode::Exact,
-            Mode::Paper => ShadowMode::Paper,
-            Mode::Compute => ShadowMode::Compute,
-            Mode::March => ShadowMode::March,
-        },
-        match args.evaluator {
-            Evaluator::Gl16 => GpuMethod::Gl16,
-            Evaluator::Gl8 => GpuMethod::Gl8,
-            Evaluator::Taylor4 => GpuMethod::Taylor4,
-        },
-    );
+    let mut state = ViewState::new(scene, args.time, args.shadow_mode, args.evaluator);
     state.time.paused = args.paused;
     state.march = args.march.options()?;
     if !(args.resolution_scale.is_finite()

@@ -81,7 +81,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
-use scatter::{ConvexShape, Method, RModel};
+use scatter::{Method, RModel};
 
 use crate::flips::{Bins, CameraFlip, ScreenFrame};
 use crate::image::Image;
@@ -500,8 +500,8 @@ fn classify(world: &World, id: MediumId, s: DVec3, xa: DVec3, xb: DVec3) -> Kind
     let touched = |skip: Option<usize>| {
         media.bounded.iter().enumerate().any(|(i, b)| {
             Some(i) != skip
-                && bounding_sphere(&b.shape).is_none_or(|(c, r)| {
-                    triangle_point_distance([s, xa, xb], c) <= r * (1.0 + 1e-9) + 1e-9
+                && b.shape.bounding_sphere().is_none_or(|(c, r)| {
+                    geometry::triangle_point_distance([s, xa, xb], c) <= r * (1.0 + 1e-9) + 1e-9
                 })
         })
     };
@@ -712,65 +712,4 @@ pub(crate) fn extinction_range(medium: &scatter::Medium) -> (f64, f64) {
         .map(|c| kt[c])
         .fold(f64::INFINITY, f64::min);
     (kt_min, kt.iter().copied().fold(0.0, f64::max))
-}
-
-/// A bounding sphere of a shape (`None` for a polyhedron, whose extent is not known here).
-pub(crate) fn bounding_sphere(shape: &ConvexShape) -> Option<(DVec3, f64)> {
-    match shape {
-        ConvexShape::Box { min, max } => Some((0.5 * (*min + *max), 0.5 * (*max - *min).length())),
-        ConvexShape::Sphere { center, radius } => Some((*center, *radius)),
-        ConvexShape::Polyhedron { .. } => None,
-    }
-}
-
-/// Distance from `p` to the triangle `t` (closest-point by Voronoi regions of the triangle,
-/// Ericson, *Real-Time Collision Detection*, §5.1.5).
-fn triangle_point_distance(t: [DVec3; 3], p: DVec3) -> f64 {
-    let [a, b, c] = t;
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return ap.length();
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return bp.length();
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return (p - (a + v * ab)).length();
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return cp.length();
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return (p - (a + w * ac)).length();
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return (p - (b + w * (c - b))).length();
-    }
-    let den = va + vb + vc;
-    if !(den.abs() > 0.0) {
-        // Degenerate (collinear) triangle: nearest of its three edges.
-        let seg = |u: DVec3, v: DVec3| {
-            let d = v - u;
-            let t = if d.length_squared() > 0.0 {
-                ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (p - (u + t * d)).length()
-        };
-        return seg(a, b).min(seg(b, c)).min(seg(a, c));
-    }
-    let (v, w) = (vb / den, vc / den);
-    (p - (a + v * ab + w * ac)).length()
 }

@@ -246,7 +246,7 @@ fn sun_paths_meet_bounded(
     toward: DVec3,
 ) -> bool {
     world.media.bounded.iter().any(|m| {
-        let Some((c, r)) = crate::analytic::bounding_sphere(&m.shape) else {
+        let Some((c, r)) = m.shape.bounding_sphere() else {
             return true;
         };
         let reach = r * (1.0 + 1e-9) + 1e-9;

@@ -46,7 +46,10 @@ pub use load::{
     GltfMesh, LoadOptions, MeshError, load_gltf, load_gltf_bytes, load_gltf_with, load_obj,
     load_obj_bytes, load_obj_bytes_with, load_obj_with, parse_gltf,
 };
-pub use mesh::{Aabb, MAX_COORDINATE, MAX_WORLD_COORDINATE, MIN_LENGTH, Mesh, MeshDataError};
+pub use mesh::{
+    Aabb, MAX_COORDINATE, MAX_WORLD_COORDINATE, MIN_LENGTH, Mesh, MeshDataError,
+    triangle_point_distance,
+};
 pub use primitives::PrimitiveError;
 pub use shadow::{
     Crossing, MeshedPlane, ShadowPlane, order_key, plane_crossings, shadow_caps, shadow_caps_each,

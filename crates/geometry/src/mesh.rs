@@ -11,7 +11,7 @@
 
 use std::collections::HashMap;
 
-use glam::{Mat4, Vec3};
+use glam::{DVec3, Mat4, Vec3};
 
 /// The scene-scale range: every world coordinate the renderers see lies within
 /// ±`MAX_COORDINATE` scene units, and every length (a size, a radius, a scale factor's
@@ -174,7 +174,7 @@ impl Mesh {
     /// tan(Ω/2) = a·(b×c) / (|a||b||c| + (a·b)|c| + (a·c)|b| + (b·c)|a|), a, b, c the corners
     /// relative to `p`). 1 inside and 0 outside a closed outward mesh, between them for an
     /// open one. In f64 on the f32 positions; O(triangles).
-    pub fn winding_number(&self, p: glam::DVec3) -> f64 {
+    pub fn winding_number(&self, p: DVec3) -> f64 {
         let mut sum = 0.0;
         for t in 0..self.triangles.len() {
             let [a, b, c] = self.corners(t).map(|v| v.as_dvec3() - p);
@@ -297,7 +297,7 @@ impl Mesh {
 
     /// Geometric normal of triangle `t`, `(b − a) × (c − a)`, unnormalised (its length is twice
     /// the area), computed in f64.
-    pub fn triangle_normal_f64(&self, t: usize) -> glam::DVec3 {
+    pub fn triangle_normal_f64(&self, t: usize) -> DVec3 {
         let [a, b, c] = self.corners(t).map(|p| p.as_dvec3());
         (b - a).cross(c - a)
     }
@@ -383,9 +383,88 @@ impl Aabb {
     }
 }
 
+/// Distance from `p` to the triangle `t` (closest-point by Voronoi regions of the triangle,
+/// Ericson, *Real-Time Collision Detection*, §5.1.5).
+pub fn triangle_point_distance(t: [DVec3; 3], p: DVec3) -> f64 {
+    let [a, b, c] = t;
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (p - (a + v * ab)).length();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (p - (a + w * ac)).length();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + w * (c - b))).length();
+    }
+    let den = va + vb + vc;
+    if den == 0.0 || den.is_nan() {
+        // Degenerate (collinear) triangle: nearest of its three edges.
+        let seg = |u: DVec3, v: DVec3| {
+            let d = v - u;
+            let t = if d.length_squared() > 0.0 {
+                ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p - (u + t * d)).length()
+        };
+        return seg(a, b).min(seg(b, c)).min(seg(a, c));
+    }
+    let (v, w) = (vb / den, vc / den);
+    (p - (a + v * ab + w * ac)).length()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn triangle_distance_is_right_in_every_voronoi_region() {
+        let t = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let cases = [
+            // Above the face: the height.
+            (DVec3::new(0.25, 0.25, 2.0), 2.0),
+            // Beyond each corner.
+            (DVec3::new(-1.0, -1.0, 0.0), 2f64.sqrt()),
+            (DVec3::new(2.0, 0.0, 0.0), 1.0),
+            (DVec3::new(0.0, 3.0, 0.0), 2.0),
+            // Beyond each edge: the distance to the edge's line.
+            (DVec3::new(0.5, -1.0, 0.0), 1.0),
+            (DVec3::new(-2.0, 0.5, 0.0), 2.0),
+            (DVec3::new(1.0, 1.0, 0.0), 0.5f64.sqrt()),
+            // In the triangle.
+            (DVec3::new(0.2, 0.2, 0.0), 0.0),
+        ];
+        for (p, want) in cases {
+            let got = triangle_point_distance(t, p);
+            assert!((got - want).abs() < 1e-12, "{p}: {got} against {want}");
+        }
+        // A degenerate triangle (collinear corners) is its longest segment.
+        let flat = [DVec3::ZERO, DVec3::X, 2.0 * DVec3::X];
+        let got = triangle_point_distance(flat, DVec3::new(1.5, 1.0, 0.0));
+        assert!((got - 1.0).abs() < 1e-12, "{got}");
+    }
 
     #[test]
     fn weld_merges_equal_positions_and_keeps_first_order() {
@@ -425,8 +504,8 @@ mod tests {
         let n1 = mirrored.triangle_normal_f64(0);
         // The mirror maps the normal (0,0,1) to (0,0,1) as a pseudo-vector; the winding flip
         // must keep it so (a plain position map would give (0,0,-1)).
-        assert_eq!(n0, glam::DVec3::Z);
-        assert_eq!(n1, glam::DVec3::Z);
+        assert_eq!(n0, DVec3::Z);
+        assert_eq!(n1, DVec3::Z);
     }
 
     #[test]

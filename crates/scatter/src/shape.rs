@@ -119,6 +119,65 @@ impl ConvexShape {
         Ok(ConvexShape::Polyhedron { planes: out })
     }
 
+    /// The shape moved by `offset`.
+    pub fn translated(&self, offset: DVec3) -> ConvexShape {
+        match self {
+            ConvexShape::Box { min, max } => ConvexShape::Box {
+                min: *min + offset,
+                max: *max + offset,
+            },
+            ConvexShape::Sphere { center, radius } => ConvexShape::Sphere {
+                center: *center + offset,
+                radius: *radius,
+            },
+            ConvexShape::Polyhedron { planes } => ConvexShape::Polyhedron {
+                planes: planes
+                    .iter()
+                    .map(|&(n, d)| (n, d + n.dot(offset)))
+                    .collect(),
+            },
+        }
+    }
+
+    /// The shape rotated about the origin by the rotation matrix `r`. A rotated box becomes a
+    /// polyhedron of its six planes (rotating the half-space n·x ≤ d gives (Rn)·x ≤ d).
+    pub fn rotated(&self, r: glam::DMat3) -> ConvexShape {
+        match self {
+            ConvexShape::Box { min, max } => ConvexShape::Polyhedron {
+                planes: [
+                    (DVec3::X, max.x),
+                    (DVec3::NEG_X, -min.x),
+                    (DVec3::Y, max.y),
+                    (DVec3::NEG_Y, -min.y),
+                    (DVec3::Z, max.z),
+                    (DVec3::NEG_Z, -min.z),
+                ]
+                .into_iter()
+                .map(|(n, d)| (r * n, d))
+                .collect(),
+            },
+            ConvexShape::Sphere { center, radius } => ConvexShape::Sphere {
+                center: r * *center,
+                radius: *radius,
+            },
+            ConvexShape::Polyhedron { planes } => ConvexShape::Polyhedron {
+                planes: planes.iter().map(|&(n, d)| (r * n, d)).collect(),
+            },
+        }
+    }
+
+    /// A sphere that contains the shape (`None` for a polyhedron, whose planes do not say
+    /// its extent).
+    pub fn bounding_sphere(&self) -> Option<(DVec3, f64)> {
+        match self {
+            ConvexShape::Box { min, max } => {
+                Some((0.5 * (*min + *max), 0.5 * (*max - *min).length()))
+            }
+            ConvexShape::Sphere { center, radius } => Some((*center, *radius)),
+            ConvexShape::Polyhedron { .. } => None,
+        }
+    }
+
     /// The parameter interval `(t_near, t_far)`, `0 <= t_near <= t_far`, of the ray
     /// `origin + t·dir` (t ≥ 0, in units of |dir|) that lies inside the shape, or `None` when the
     /// ray misses it. An origin inside gives `t_near = 0`. `t_far` may be infinite for an

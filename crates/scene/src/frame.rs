@@ -359,7 +359,7 @@ impl Scene {
                     .as_ref()
                     .map(|tr| tr.sample(t))
                     .unwrap_or(DVec3::ZERO);
-                let shape = translate_shape(&m.shape, offset);
+                let shape = m.shape.translated(offset);
                 FrameMedium {
                     index,
                     name: m.name.clone(),
@@ -491,57 +491,15 @@ impl Scene {
     }
 }
 
-/// The shape moved by `offset`.
-pub(crate) fn translate_shape(shape: &ConvexShape, offset: DVec3) -> ConvexShape {
-    match shape {
-        ConvexShape::Box { min, max } => ConvexShape::Box {
-            min: *min + offset,
-            max: *max + offset,
-        },
-        ConvexShape::Sphere { center, radius } => ConvexShape::Sphere {
-            center: *center + offset,
-            radius: *radius,
-        },
-        ConvexShape::Polyhedron { planes } => ConvexShape::Polyhedron {
-            planes: planes
-                .iter()
-                .map(|&(n, d)| (n, d + n.dot(offset)))
-                .collect(),
-        },
-    }
-}
-
 /// The shape rotated about the origin by R = Rz·Ry·Rx (degrees), then moved by `offset`. A
 /// rotated box becomes a polyhedron of its six planes.
 pub(crate) fn place_shape(shape: &ConvexShape, rotation_deg: DVec3, offset: DVec3) -> ConvexShape {
     if rotation_deg == DVec3::ZERO {
-        return translate_shape(shape, offset);
+        return shape.translated(offset);
     }
-    let r = rotation_matrix(rotation_deg);
-    let rotated = match shape {
-        ConvexShape::Box { min, max } => {
-            let planes = vec![
-                (DVec3::X, max.x),
-                (DVec3::NEG_X, -min.x),
-                (DVec3::Y, max.y),
-                (DVec3::NEG_Y, -min.y),
-                (DVec3::Z, max.z),
-                (DVec3::NEG_Z, -min.z),
-            ];
-            // Rotating the half-space n·x ≤ d about the origin gives (Rn)·x ≤ d.
-            ConvexShape::Polyhedron {
-                planes: planes.into_iter().map(|(n, d)| (r * n, d)).collect(),
-            }
-        }
-        ConvexShape::Sphere { center, radius } => ConvexShape::Sphere {
-            center: r * *center,
-            radius: *radius,
-        },
-        ConvexShape::Polyhedron { planes } => ConvexShape::Polyhedron {
-            planes: planes.iter().map(|&(n, d)| (r * n, d)).collect(),
-        },
-    };
-    translate_shape(&rotated, offset)
+    shape
+        .rotated(rotation_matrix(rotation_deg))
+        .translated(offset)
 }
 
 fn shape_hash(shape: &ConvexShape) -> u64 {

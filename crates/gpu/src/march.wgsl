@@ -315,13 +315,7 @@ fn cs_march(@builtin(global_invocation_id) gid: vec3<u32>) {
     let texel = vec2<i32>(gid.xy);
     let pixel = vec2<f32>(texel) + vec2<f32>(0.5);
     let o = camera_pos();
-    let gp = textureLoad(gbuffer_position, texel, 0);
-    let dir = primary_dir(pixel);
-    var fog_end = gp.w;
-    if gp.w < 0.0 {
-        fog_end = INFINITE_LENGTH;
-    }
-    var total = ambient_fog(view_pieces(o, dir, fog_end), o, dir);
+    var total = primary_fog(pixel, textureLoad(gbuffer_position, texel, 0));
     let noise = gradient_noise(pixel);
     for (var li = 0u; li < frame.counts.x; li++) {
         let light = lights[li];

@@ -97,17 +97,24 @@ fn view_sample(pixel: vec2<f32>, light: LightGpu) -> ViewSample {
     return s;
 }
 
-// Stage 3: the ambient fog of every view ray (background rays extend to infinity).
-@fragment
-fn fs_fog(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
-    let gp = textureLoad(gbuffer_position, vec2<i32>(pixel.xy), 0);
-    let dir = primary_dir(pixel.xy);
+// The ambient fog along the primary ray of `pixel` (its centre) up to its G-buffer point
+// `gp`; a background ray (gp.w < 0) extends to infinity. The fog pass and the compute and
+// march passes, which fold the fog in, all call this.
+fn primary_fog(pixel: vec2<f32>, gp: vec4<f32>) -> vec3<f32> {
+    let dir = primary_dir(pixel);
     var x_end = gp.w;
     if gp.w < 0.0 {
         x_end = INFINITE_LENGTH;
     }
     let pieces = view_pieces(camera_pos(), dir, x_end);
-    return vec4<f32>(ambient_fog(pieces, camera_pos(), dir), 1.0);
+    return ambient_fog(pieces, camera_pos(), dir);
+}
+
+// Stage 3: the ambient fog of every view ray.
+@fragment
+fn fs_fog(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
+    let gp = textureLoad(gbuffer_position, vec2<i32>(pixel.xy), 0);
+    return vec4<f32>(primary_fog(pixel.xy, gp), 1.0);
 }
 
 // Blinn–Phong of one light at a surface sample, attenuated on the light path and on the view

@@ -336,13 +336,7 @@ fn cs_shade(
     let texel = vec2<i32>(min(gid.xy, vec2<u32>(width - 1u, height - 1u)));
     let pixel = vec2<f32>(texel) + vec2<f32>(0.5);
     let o = camera_pos();
-    let gp = textureLoad(gbuffer_position, texel, 0);
-    let dir = primary_dir(pixel);
-    var fog_end = gp.w;
-    if gp.w < 0.0 {
-        fog_end = INFINITE_LENGTH;
-    }
-    var total = ambient_fog(view_pieces(o, dir, fog_end), o, dir);
+    var total = primary_fog(pixel, textureLoad(gbuffer_position, texel, 0));
     let tile = wid.y * params.tiles.x + wid.x;
     let m = params.tiles.z * params.lists.z;
     var tested = 0u;

@@ -491,13 +491,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         eprintln!("note: {note}");
     }
     if args.json {
-        let text = if args.all {
-            serde_json::to_string_pretty(&reports)?
-        } else {
-            serde_json::to_string_pretty(&reports[0])?
-        };
-        println!("{text}");
+        print_json(&reports, args.all)?;
     }
+    Ok(())
+}
+
+/// Prints the reports as JSON: an array with `--all`, else the one scene's object.
+fn print_json<T: serde::Serialize>(reports: &[T], all: bool) -> anyhow::Result<()> {
+    let text = if all {
+        serde_json::to_string_pretty(reports)?
+    } else {
+        serde_json::to_string_pretty(&reports[0])?
+    };
+    println!("{text}");
     Ok(())
 }
 
@@ -592,12 +598,7 @@ fn run_compare(
         reports.push(report);
     }
     if args.json {
-        let text = if args.all {
-            serde_json::to_string_pretty(&reports)?
-        } else {
-            serde_json::to_string_pretty(&reports[0])?
-        };
-        println!("{text}");
+        print_json(&reports, args.all)?;
     }
     Ok(())
 }

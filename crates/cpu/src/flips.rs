@@ -1,19 +1,7 @@
-//! The surfaces across which a view ray changes its shadow count for one light ("flip
-//! surfaces"), their exact ray crossings, and a screen-space binning of them so each pixel
-//! tests only the few that can cover it.
-//!
-//! Two kinds, both oriented by a normal `n` that points to the **lit** side:
-//! * **shadow planes**: for a silhouette edge A→B of a caster seen from the light S, the
-//!   semi-infinite quad {S + λ(P − S) : P ∈ [A, B], λ ≥ 1} (its far edge at infinity, w = 0);
-//!   for a directional light travelling along t, {P + λt : P ∈ [A, B], λ ≥ 0}, whose far
-//!   edge is the single point at infinity (t, 0);
-//! * **front caps of undrawn casters**: a light-facing triangle of a caster that is not drawn
-//!   (a spot's open cone): a view ray may pass through it, and crossing it from the light's side
-//!   enters shadow. (A drawn caster cannot be crossed before the visible point: the view ray
-//!   stops at the first drawn surface.)
-//!
-//! A crossing at distance x along the ray with ω·n < 0 goes from the lit to the shadowed side:
-//! walking toward the camera, the count decreases there; with ω·n > 0 it increases.
+//! A screen-space binning of a light's flip surfaces, so that each pixel tests only the few
+//! that can cover it. The surfaces themselves (shadow planes and the front caps of undrawn
+//! casters, their crossings and their camera-prepared form) are stage 2 of the method and live
+//! in [`geometry::flips`], which the GPU frame data builds from too; [`Flip`] is that type.
 //!
 //! **Binning.** Each flip surface is a convex polygon in homogeneous coordinates (the quad has
 //! two vertices at infinity, w = 0). It is taken to view space, clipped to the half-space in
@@ -24,70 +12,10 @@
 //! polygon separates it (a separating-axis test, with the same one-pixel margin). A pixel's ray can cross the surface only if the pixel's
 //! tile is marked, so the per-pixel test over the tile's list is exact.
 
-use geometry::LightSource;
 use glam::DVec3;
 
-/// A surface whose crossing flips the shadow count, with its lit-side normal.
-#[derive(Clone, Copy, Debug)]
-pub enum Flip {
-    /// A shadow plane (`geometry`): the semi-infinite quad behind a silhouette edge.
-    Quad(geometry::shadow::ShadowPlane),
-    /// A light-facing triangle of an undrawn caster.
-    Tri {
-        /// Corners, world units.
-        p: [DVec3; 3],
-        /// The light (the triangle faces it).
-        light: LightSource,
-    },
-}
-
-impl Flip {
-    /// The crossing distance x > 0 of the ray `o + x·w`, and +1 when it enters shadow (walking
-    /// away from the camera) or −1 when it leaves, or `None`.
-    #[inline]
-    pub fn crossing(&self, o: DVec3, w: DVec3) -> Option<(f64, i32)> {
-        // geometry's predicates: watertight across planes (and triangles) sharing an edge line.
-        let (x, sign) = match self {
-            Flip::Quad(plane) => {
-                let (x, entering) = geometry::shadow::crossing(plane, o, w)?;
-                (x, if entering { 1 } else { -1 })
-            }
-            Flip::Tri { p, light } => {
-                // The triangle's front (its winding normal) faces the light: moving along the
-                // normal goes from the shadowed back to the lit front, i.e. leaves shadow.
-                let reference = light.point().unwrap_or(o);
-                let (x, along_normal) = geometry::shadow::triangle_crossing(reference, *p, o, w)?;
-                (x, if along_normal { -1 } else { 1 })
-            }
-        };
-        (x > 0.0 && x.is_finite()).then_some((x, sign))
-    }
-
-    /// The surface as a homogeneous polygon (xyz, w): w = 1 for points, w = 0 for the quad's
-    /// far vertices (directions).
-    fn polygon(&self) -> ([(DVec3, f64); 4], usize) {
-        match *self {
-            Flip::Quad(q) => {
-                let (a, b) = (q.a, q.b);
-                let (far_a, far_b) = (q.light.away(a), q.light.away(b));
-                ([(a, 1.0), (b, 1.0), (far_b, 0.0), (far_a, 0.0)], 4)
-            }
-            Flip::Tri { p, .. } => ([(p[0], 1.0), (p[1], 1.0), (p[2], 1.0), (p[2], 1.0)], 3),
-        }
-    }
-}
-
+pub use geometry::flips::FlipSurface as Flip;
 pub use geometry::shadow::CameraFlip;
-
-impl Flip {
-    /// The surface prepared for rays from `o` ([`CameraFlip`]).
-    pub fn prepared(&self, o: DVec3) -> CameraFlip {
-        match *self {
-            Flip::Quad(plane) => CameraFlip::from_plane(&plane, o),
-            Flip::Tri { p, light } => CameraFlip::from_triangle(light.point().unwrap_or(o), p, o),
-        }
-    }
-}
 
 /// Screen tiles with the flip surfaces that may cover each, prepared for the camera origin.
 #[derive(Debug)]
@@ -350,7 +278,7 @@ mod tests {
             let light = DVec3::new(0.0, 3.0, 0.0) + v(3.0);
             let (a, b) = (light + v(2.0), light + v(2.0));
             let n = (a - light).cross(b - light).normalize();
-            flips.push(Flip::Quad(geometry::shadow::ShadowPlane {
+            flips.push(Flip::Plane(geometry::shadow::ShadowPlane {
                 a,
                 b,
                 light: light.into(),
@@ -359,7 +287,7 @@ mod tests {
                 caster: 0,
             }));
             let p0 = DVec3::new(0.0, 1.0, 2.0) + v(4.0);
-            flips.push(Flip::Tri {
+            flips.push(Flip::Cap {
                 p: [p0, p0 + v(1.5), p0 + v(1.5)],
                 light: light.into(),
             });

@@ -486,30 +486,17 @@ pub struct PixelRay {
 }
 
 impl World {
-    /// The flip surfaces of light `light` ([`crate::flips`]): the shadow planes of every
-    /// caster's silhouette (`geometry`), plus the light-facing triangles of casters that are not
+    /// The flip surfaces of light `light` ([`geometry::flip_surfaces`] of every caster): the
+    /// shadow planes of its silhouette, plus the light-facing triangles of casters that are not
     /// drawn (the spot's open cone); for a caster around the light, those of its reversed
-    /// caster in place of its own or beside them ([`geometry::ShadowSides`]). Casters whose mesh is not a valid edge-manifold are
-    /// skipped and reported in [`World::notes`] by [`World::new`].
+    /// caster in place of its own or beside them ([`geometry::ShadowSides`]). Casters whose
+    /// mesh is not a valid edge-manifold are skipped and reported in [`World::notes`] by
+    /// [`World::new`].
     pub fn flip_surfaces(&self, light: usize) -> Vec<crate::flips::Flip> {
-        use crate::flips::Flip;
         let s = self.lights[light].source;
         let mut out = Vec::new();
-        let mut planes = Vec::new();
         let mut add = |caster: &geometry::silhouette::Caster, drawn: bool, id: u32| {
-            let sil = caster.silhouette(s);
-            planes.clear();
-            geometry::shadow::shadow_planes(caster, &sil, id, &mut planes);
-            out.extend(planes.iter().map(|&p| Flip::Quad(p)));
-            if !drawn {
-                let mesh = caster.world_mesh();
-                for (t, &facing) in sil.facing.iter().enumerate() {
-                    if facing {
-                        let p = mesh.triangles[t].map(|i| mesh.positions[i as usize].as_dvec3());
-                        out.push(Flip::Tri { p, light: s });
-                    }
-                }
-            }
+            geometry::flip_surfaces(caster, &caster.silhouette(s), id, drawn, &mut out);
         };
         for (i, c) in self.shadow_casters.iter().enumerate() {
             let sides = self.caster_sides[c.owner]

@@ -1,5 +1,5 @@
-//! Shadow planes and caps from silhouettes; ordering, facing, culling, meshing, and the
-//! crossings of a ray with a set of shadow planes.
+//! Shadow planes and caps from silhouettes, their back-to-front order, and the exact crossing
+//! of a ray with a shadow plane or a cap triangle (the predicates of [`crate::flips`]).
 //!
 //! **Shadow plane** (Biri et al. 2006, §5.1.3; the geometry of stencil shadow volumes, Crow
 //! 1977): for a silhouette edge a → b (oriented as in [`crate::silhouette`]) and the light S,
@@ -30,19 +30,8 @@
 //! light, the limit of that order: minus the distance from O to M measured across t (along a
 //! view ray that distance grows monotonically).
 //!
-//! **Culling** (§5.2): [`ShadowPlane::can_cut`] is an exact separating-axis test between the
-//! semi-infinite quad and an axis-aligned box (face normals of both, and the cross products of
-//! the box axes with the quad's edge directions AB, A − S, B − S; the projection of the quad is
-//! unbounded on the side its far directions point to); a plane is culled only when the box
-//! lies entirely outside it. Checked against an exact clipping oracle on 20 000 random cases.
-//!
-//! **Meshed planes** (§5.1.5): [`ShadowPlane::meshed`] subdivides the quad along the light
-//! direction, with rows at distances from S growing geometrically (finer near the light, where
-//! the 1/r² falloff varies fastest), optionally ending with a row at infinity (w = 0). The
-//! silhouette edge itself is not subdivided, as the paper advises.
-//!
-//! **Crossings** ([`plane_crossings`]): all crossings of a ray O + tD, t in [t_min, t_max], with
-//! the quads, sorted by t, each entering shadow (the ray runs against the plane normal) or
+//! **Crossings** ([`crossing`], [`triangle_crossing`], [`CameraFlip`]): where a ray O + tD
+//! crosses a quad or a cap triangle, entering shadow (the ray runs against the plane normal) or
 //! leaving it. Evaluated in f64 relative to S with signed-volume (Plücker) edge tests; the test
 //! on the ray line S → A is one expression shared, with opposite signs, by the two planes that
 //! meet there, so a ray through a silhouette vertex's line is counted on exactly one of them
@@ -51,8 +40,6 @@
 use glam::{DVec3, Vec3, Vec4};
 
 use crate::light::LightSource;
-
-use crate::mesh::Aabb;
 use crate::silhouette::{Caster, Silhouette};
 
 /// One shadow plane (see the module doc). Positions are world units, f64.
@@ -73,27 +60,6 @@ pub struct ShadowPlane {
     pub caster: u32,
 }
 
-/// How a ray crosses a shadow plane.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Crossing {
-    /// Ray parameter of the crossing point O + tD.
-    pub t: f64,
-    /// Index of the plane in the slice given to [`plane_crossings`].
-    pub plane: u32,
-    /// True when the ray enters shadow here (it runs against the plane normal).
-    pub entering: bool,
-}
-
-/// A shadow plane subdivided for per-vertex evaluation (see [`ShadowPlane::meshed`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct MeshedPlane {
-    /// Vertices in homogeneous world coordinates: rows of two, (A_i, B_i), from the edge
-    /// outward; the last row has w = 0 when extended to infinity.
-    pub vertices: Vec<Vec4>,
-    /// Triangles, counter-clockwise seen from the lit side, as indices into `vertices`.
-    pub triangles: Vec<[u32; 3]>,
-}
-
 /// The shadow planes of one caster's silhouette, appended to `out`, tagged with `caster_id`.
 pub fn shadow_planes(
     caster: &Caster,
@@ -101,8 +67,18 @@ pub fn shadow_planes(
     caster_id: u32,
     out: &mut Vec<ShadowPlane>,
 ) {
-    let light = silhouette.light;
     out.reserve(silhouette.edges.len());
+    shadow_planes_each(caster, silhouette, caster_id, |p| out.push(p));
+}
+
+/// [`shadow_planes`] handed to `each` one plane at a time, in silhouette-edge order.
+pub fn shadow_planes_each(
+    caster: &Caster,
+    silhouette: &Silhouette,
+    caster_id: u32,
+    mut each: impl FnMut(ShadowPlane),
+) {
+    let light = silhouette.light;
     for e in &silhouette.edges {
         let [ia, ib] = e.vertices;
         let (a, b) = (caster.position(ia), caster.position(ib));
@@ -111,7 +87,7 @@ pub fn shadow_planes(
         // A silhouette edge has a triangle that strictly faces S, so S is off the edge's line
         // and n ≠ 0 in exact arithmetic; f64 underflow is the only way to get zero here.
         if len > 0.0 && len.is_finite() {
-            out.push(ShadowPlane {
+            each(ShadowPlane {
                 a,
                 b,
                 light,
@@ -193,11 +169,6 @@ pub fn order_key(light: impl Into<LightSource>, camera: DVec3, m: DVec3) -> f64 
     }
 }
 
-/// Sorts planes back to front for a camera at `camera` (ascending [`ShadowPlane::order_key`]).
-pub fn sort_back_to_front(planes: &mut [ShadowPlane], camera: DVec3) {
-    planes.sort_by(|p, q| p.order_key(camera).total_cmp(&q.order_key(camera)));
-}
-
 impl ShadowPlane {
     /// The four corners B, A, A∞, B∞ in homogeneous coordinates (far corners with w = 0),
     /// counter-clockwise seen from the lit side (the side `normal` points to).
@@ -218,170 +189,12 @@ impl ShadowPlane {
     pub fn order_key(&self, camera: DVec3) -> f64 {
         order_key(self.light, camera, 0.5 * (self.a + self.b))
     }
-
-    /// True when a camera at `camera` sees the plane's front face (the camera is on the lit
-    /// side of the plane's supporting plane).
-    pub fn faces_camera(&self, camera: DVec3) -> bool {
-        let on_plane = self.light.point().unwrap_or(self.a);
-        self.normal.dot(camera - on_plane) > 0.0
-    }
-
-    /// False only when the quad cannot meet the box (exact separating-axis test; see the
-    /// module doc).
-    pub fn can_cut(&self, bounds: &Aabb) -> bool {
-        if bounds.is_empty() {
-            return false;
-        }
-        let c = bounds.center().as_dvec3();
-        let h = bounds.half_extents().as_dvec3();
-        // Work relative to the box centre.
-        let a = self.a - c;
-        let b = self.b - c;
-        let da = self.light.away(self.a);
-        let db = self.light.away(self.b);
-        let ab = self.b - self.a;
-        // Projection of the quad on `axis`: [min(A, B), max(A, B)] widened to ±∞ where a far
-        // direction A − S or B − S has a component along it. Components below 1e−12 of
-        // |direction|·|axis| are rounding of an exact zero (axes built perpendicular to a
-        // direction) and count as zero; a true component that small would only reach the box
-        // some 1e12 edge lengths away.
-        let (la, lb) = (da.length(), db.length());
-        let separated = |axis: DVec3, in_plane: bool| -> bool {
-            let len = axis.length();
-            if len == 0.0 {
-                return false;
-            }
-            let r = h.x * axis.x.abs() + h.y * axis.y.abs() + h.z * axis.z.abs();
-            let (pa, pb) = (a.dot(axis), b.dot(axis));
-            let zero = |k: f64, l: f64| in_plane || k.abs() <= 1e-12 * l * len;
-            let ka = if zero(da.dot(axis), la) {
-                0.0
-            } else {
-                da.dot(axis)
-            };
-            let kb = if zero(db.dot(axis), lb) {
-                0.0
-            } else {
-                db.dot(axis)
-            };
-            let mut lo = pa.min(pb);
-            let mut hi = pa.max(pb);
-            if ka > 0.0 || kb > 0.0 {
-                hi = f64::INFINITY;
-            }
-            if ka < 0.0 || kb < 0.0 {
-                lo = f64::NEG_INFINITY;
-            }
-            lo > r || hi < -r
-        };
-        // The quad lies in its plane: its projection on the normal is the point A·n. (For a
-        // directional light da = db = t, so the normal is taken from the edge instead.)
-        let normal = if self.light.is_directional() {
-            ab.cross(da)
-        } else {
-            da.cross(db)
-        };
-        if separated(normal, true) {
-            return false;
-        }
-        for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
-            if separated(axis, false)
-                || separated(axis.cross(ab), false)
-                || separated(axis.cross(da), false)
-                || separated(axis.cross(db), false)
-            {
-                return false;
-            }
-        }
-        true
-    }
-
-    /// The quad subdivided along the light direction into `rows` bands: row i of vertices lies
-    /// at parameter k_i = ratio^i − 1 beyond the edge (A + k_i (A − S), B + k_i (B − S)), with
-    /// `ratio` chosen so the last finite row reaches `far` times the edge's distance from S;
-    /// with `to_infinity`, a final row at infinity (w = 0) closes the plane. `rows` ≥ 1 and
-    /// `far` > 1; out-of-range values are clamped to those bounds.
-    pub fn meshed(&self, rows: u32, far: f64, to_infinity: bool) -> MeshedPlane {
-        let rows = rows.max(1);
-        let far = if far.is_finite() && far > 1.0 {
-            far
-        } else {
-            2.0
-        };
-        let ratio = far.powf(1.0 / rows as f64);
-        let mut vertices = Vec::with_capacity(2 * rows as usize + 4);
-        let mut scale = 1.0;
-        match self.light {
-            LightSource::Point(s) => {
-                let (sa, sb) = (self.a - s, self.b - s);
-                for _ in 0..=rows {
-                    vertices.push((s + scale * sa).as_vec3().extend(1.0));
-                    vertices.push((s + scale * sb).as_vec3().extend(1.0));
-                    scale *= ratio;
-                }
-            }
-            LightSource::Directional(t) => {
-                // Rows A + (ratio^i − 1) L t: the edge length L is the distance scale, as
-                // there is no S to measure from.
-                let step = (self.b - self.a).length() * t;
-                for _ in 0..=rows {
-                    vertices.push((self.a + (scale - 1.0) * step).as_vec3().extend(1.0));
-                    vertices.push((self.b + (scale - 1.0) * step).as_vec3().extend(1.0));
-                    scale *= ratio;
-                }
-            }
-        }
-        let (sa, sb) = (self.light.away(self.a), self.light.away(self.b));
-        if to_infinity {
-            vertices.push(sa.as_vec3().extend(0.0));
-            vertices.push(sb.as_vec3().extend(0.0));
-        }
-        let bands = vertices.len() as u32 / 2 - 1;
-        let mut triangles = Vec::with_capacity(2 * bands as usize);
-        for i in 0..bands {
-            let (a0, b0, a1, b1) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
-            // Same winding as `quad`: B, A, A', B' is counter-clockwise seen from the lit side.
-            triangles.push([b0, a0, a1]);
-            triangles.push([b0, a1, b1]);
-        }
-        MeshedPlane {
-            vertices,
-            triangles,
-        }
-    }
 }
 
 /// Signed volume (p × q)·r.
 #[inline]
 fn triple(p: DVec3, q: DVec3, r: DVec3) -> f64 {
     p.cross(q).dot(r)
-}
-
-/// All crossings of the ray `origin + t·direction`, `t_min ≤ t ≤ t_max`, with the planes'
-/// semi-infinite quads, sorted by t (ties by plane index), written to `out` (cleared first).
-/// `direction` need not be unit length; t is in units of it.
-pub fn plane_crossings(
-    planes: &[ShadowPlane],
-    origin: DVec3,
-    direction: DVec3,
-    t_min: f64,
-    t_max: f64,
-    out: &mut Vec<Crossing>,
-) {
-    out.clear();
-    for (i, p) in planes.iter().enumerate() {
-        if let Some((t, entering)) = crossing(p, origin, direction)
-            && t >= t_min
-            && t <= t_max
-        {
-            out.push(Crossing {
-                t,
-                plane: i as u32,
-                entering,
-            });
-        }
-    }
-    out.sort_by(|x, y| x.t.total_cmp(&y.t).then(x.plane.cmp(&y.plane)));
 }
 
 /// The crossing (t, entering) of the ray with one plane's quad, if any.

@@ -535,11 +535,22 @@ fn link_loops(edges: &[SilhouetteEdge], vertex_count: usize) -> Vec<SilhouetteLo
     loops
 }
 
-/// Silhouettes kept per caster id, recomputed only when the caster or the light moved.
-#[derive(Debug, Default)]
-pub struct SilhouetteCache {
-    entries: HashMap<u64, CacheEntry>,
+/// Silhouettes kept per caster key, recomputed only when the caster or the light moved. The
+/// key is the caller's, a small copyable name of one caster seen from one light (the GPU
+/// renderer's names the caster, the light and which side of the caster it is).
+#[derive(Debug)]
+pub struct SilhouetteCache<K = u64> {
+    entries: HashMap<K, CacheEntry>,
     recomputed: u64,
+}
+
+impl<K> Default for SilhouetteCache<K> {
+    fn default() -> Self {
+        SilhouetteCache {
+            entries: HashMap::new(),
+            recomputed: 0,
+        }
+    }
 }
 
 #[derive(Debug)]
@@ -549,18 +560,18 @@ struct CacheEntry {
     silhouette: Silhouette,
 }
 
-impl SilhouetteCache {
+impl<K: std::hash::Hash + Eq + Copy> SilhouetteCache<K> {
     /// An empty cache.
     pub fn new() -> Self {
         Self::default()
     }
 
-    /// The silhouette of the caster with id `caster_id` for `light`, recomputed only when the
+    /// The silhouette of the caster with key `caster_id` for `light`, recomputed only when the
     /// caster's version or the light (its position, or its direction) differs from the cached
     /// one.
     pub fn get(
         &mut self,
-        caster_id: u64,
+        caster_id: K,
         caster: &Caster,
         light: impl Into<LightSource>,
     ) -> &Silhouette {
@@ -582,7 +593,7 @@ impl SilhouetteCache {
 
     /// The silhouette last computed for `caster_id` by [`SilhouetteCache::get`], without
     /// checking it against a caster or light.
-    pub fn cached(&self, caster_id: u64) -> Option<&Silhouette> {
+    pub fn cached(&self, caster_id: K) -> Option<&Silhouette> {
         self.entries.get(&caster_id).map(|e| &e.silhouette)
     }
 
@@ -591,8 +602,8 @@ impl SilhouetteCache {
         self.recomputed
     }
 
-    /// Forgets the casters whose id `keep` rejects.
-    pub fn retain(&mut self, mut keep: impl FnMut(u64) -> bool) {
+    /// Forgets the casters whose key `keep` rejects.
+    pub fn retain(&mut self, mut keep: impl FnMut(K) -> bool) {
         self.entries.retain(|&id, _| keep(id));
     }
 }

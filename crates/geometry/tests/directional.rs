@@ -7,10 +7,10 @@
 //! `CameraFlip`) and with the front caps equals the count at y, and a point's count is non-zero
 //! exactly when a brute-force shadow ray toward −t hits the mesh.
 
+mod common;
+use common::plane_crossings;
 use geometry::shadow::{CameraFlip, triangle_crossing};
-use geometry::{
-    Caster, LightSource, Mesh, ShadowPlane, plane_crossings, primitives, shadow_planes,
-};
+use geometry::{Caster, LightSource, Mesh, ShadowPlane, primitives, shadow_planes};
 use glam::{DVec3, Mat4, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;

@@ -12,10 +12,11 @@
 //!
 //! Meshes are rescaled to fit [−1, 1]³ so that one absolute tolerance fits all.
 
+mod common;
+use common::plane_crossings;
 use geometry::shadow::{direction_in_cone, triangle_crossing};
 use geometry::{
-    Caster, Mesh, ShadowPlane, Topology, TopologyError, TriangleBvh, plane_crossings, primitives,
-    shadow_planes,
+    Caster, Mesh, ShadowPlane, Topology, TopologyError, TriangleBvh, primitives, shadow_planes,
 };
 use glam::{DVec3, Mat4, Vec3};
 use rand::{Rng, SeedableRng};

@@ -25,10 +25,11 @@
 use std::collections::HashMap;
 use std::time::Instant;
 
+use geometry::FlipSurface;
+use geometry::shadow_caps_each;
 use geometry::silhouette::{Caster, ShadowSides, SilhouetteCache};
-use geometry::{shadow_caps, shadow_caps_each, shadow_planes};
 use glam::DVec3;
-use scene::{Frame, ObjectId};
+use scene::{CasterId, Frame, ObjectId};
 
 use crate::gamma::{GpuMethod, PhaseUniform, ShapeError, ShapeUniform};
 use crate::renderer::ShadowMode;
@@ -278,9 +279,9 @@ struct CachedCaster {
 pub struct GeometryCache {
     casters: HashMap<ObjectId, CachedCaster>,
     cones: HashMap<usize, (u64, Caster, std::sync::Arc<geometry::Mesh>)>,
-    silhouettes: SilhouetteCache,
-    /// Per silhouette id, the caster version and light bits a [`ShadowSides`] was found for.
-    sides: HashMap<u64, (u64, [u64; 4], ShadowSides)>,
+    silhouettes: SilhouetteCache<SilhouetteKey>,
+    /// Per (object, light), the caster version and light bits a [`ShadowSides`] was found for.
+    sides: HashMap<(ObjectId, usize), (u64, [u64; 4], ShadowSides)>,
     /// The vertex arrays of the last frame, cleared and refilled by the next one so that a
     /// frame allocates (and faults in) no new memory once the sizes have settled.
     spare_lights: Vec<LightGeometry>,
@@ -501,163 +502,124 @@ impl FrameGeometry {
         if planes_wanted {
             cache.update_casters(frame);
         }
-        // Per light, the casters (key, drawn) whose silhouettes are now in the cache.
+        // Per light, the casters (id, drawn, side) whose silhouettes are now in the cache.
         let mut silhouettes = Vec::new();
         for (li, light) in frame.lights.iter().enumerate() {
             let mut per = Vec::new();
-            let keys = if planes_wanted {
-                cache.caster_keys(li)
+            let casters = if planes_wanted {
+                frame.casters(li)
             } else {
                 Vec::new()
             };
-            for (key, drawn) in keys {
+            // A caster the cache could not build (noted there) has no entry and is skipped.
+            for &scene::Caster { id, drawn, .. } in &casters {
                 // Which sides bound the caster's shadow (geometry::ShadowSides): a light inside
                 // a caster needs its reversed twin. The spot's own cone surrounds its light by
                 // design and faces it.
-                let sides = if key == CONE_KEY {
-                    ShadowSides::Front
-                } else {
-                    cache.shadow_sides(li, key, light.source())
+                let (sides, back) = match id {
+                    CasterId::Object(object) => {
+                        let sides = cache.shadow_sides(li, object, light.source());
+                        (sides, sides.back() && cache.ensure_reversed(object, frame))
+                    }
+                    CasterId::SpotCone(_) => (ShadowSides::Front, false),
                 };
-                let back = sides.back() && cache.ensure_reversed(key, frame);
                 for reversed in [false, true] {
                     if !(if reversed { back } else { sides.front() }) {
                         continue;
                     }
-                    let Some(caster) =
-                        lookup_caster(&cache.casters, &cache.cones, li, key, reversed)
+                    let Some(caster) = lookup_caster(&cache.casters, &cache.cones, id, reversed)
                     else {
                         continue;
                     };
-                    cache
-                        .silhouettes
-                        .get(silhouette_id(li, key, reversed), caster, light.source());
-                    per.push(CasterRef {
-                        key,
-                        drawn,
+                    let key = SilhouetteKey {
+                        caster: id,
+                        light: li,
                         reversed,
-                    });
+                    };
+                    cache.silhouettes.get(key, caster, light.source());
+                    per.push((key, drawn));
                 }
             }
             silhouettes.push(per);
         }
         let stage1 = t1.elapsed().as_secs_f64();
 
-        // Stage 2: shadow planes, caps, flips, paper order.
+        // Stage 2: each caster's flip surfaces (geometry::flips, as the CPU renderer builds
+        // them), and what the shadow mode draws of them: the compute mode's surface records,
+        // or the shadow volume and the flip triangles (in the paper's order in paper mode).
         let t2 = Instant::now();
         let mut per_light = Vec::with_capacity(frame.lights.len());
         let mut lights = lights;
         let mut first_surface = 0u32;
         let arr = |v: glam::Vec4| v.to_array();
-        let mut planes = Vec::new();
-        let mut front = Vec::new();
-        let mut back = Vec::new();
+        let mut flips = Vec::new();
         for (li, light) in frame.lights.iter().enumerate() {
             let source = light.source();
-            // Where cap triangles' edge predicates are taken from: the light, or the camera
-            // for a light at infinity (geometry::shadow::CameraFlip).
-            let reference = source.point().unwrap_or(o);
             let mut g = cache.spare_lights.pop().unwrap_or_default();
             g.clear();
             // Paper mode: (order key, first vertex, vertex count) of each surface in `g.flips`,
             // which is gathered into `g.paper` in that order at the end.
             let mut paper_items: Vec<(f64, u32, u32)> = Vec::new();
-            for &CasterRef {
-                key,
-                drawn,
-                reversed,
-            } in &silhouettes[li]
-            {
-                let Some(caster) = cache.caster_by_key(li, key, reversed) else {
+            for &(key, drawn) in &silhouettes[li] {
+                let Some(caster) =
+                    lookup_caster(&cache.casters, &cache.cones, key.caster, key.reversed)
+                else {
                     continue;
                 };
-                let sil = cache
-                    .silhouettes
-                    .cached(silhouette_id(li, key, reversed))
-                    .expect("stage 1 computed it");
-                planes.clear();
-                shadow_planes(caster, sil, key as u32, &mut planes);
-                g.planes += planes.len();
-                g.flip_surfaces += planes.len();
+                let sil = cache.silhouettes.cached(key).expect("stage 1 computed it");
+                flips.clear();
+                geometry::flip_surfaces(caster, sil, caster_tag(key.caster), drawn, &mut flips);
+                g.planes += flips.iter().filter(|f| f.is_plane()).count();
+                g.flip_surfaces += flips.len();
                 if compute {
-                    // The camera's count, and the surfaces as the compute passes read them.
+                    // The camera's count, and the surfaces as the compute passes read them:
+                    // points relative to O (directions to infinity as they are).
                     lights[li].shadow[0] += caster.shadow_count(o, source);
-                    for p in &planes {
-                        let flip = geometry::shadow::CameraFlip::from_plane(p, o);
-                        let polygon = [
-                            (p.a - o, 1.0),
-                            (p.b - o, 1.0),
-                            (source.away(p.b), 0.0),
-                            (source.away(p.a), 0.0),
-                        ];
-                        // A directional light's plane is a triangle: one far vertex, (t, 0).
-                        let corners = if source.is_directional() { 3 } else { 4 };
-                        g.surfaces
-                            .push(SurfaceGpu::new(&flip, &polygon[..corners], li as u32));
-                    }
-                    if !drawn {
-                        front.clear();
-                        back.clear();
-                        shadow_caps(caster, sil, &mut front, &mut back);
-                        g.flip_surfaces += front.len();
-                        for tri in &front {
-                            let p = tri.map(|v| v.truncate().as_dvec3());
-                            let flip = geometry::shadow::CameraFlip::from_triangle(reference, p, o);
-                            let polygon = p.map(|q| (q - o, 1.0));
-                            g.surfaces.push(SurfaceGpu::new(&flip, &polygon, li as u32));
-                        }
+                    for f in &flips {
+                        let (poly, corners) = f.polygon();
+                        let polygon =
+                            poly.map(|(q, w)| (if w == 1.0 { q - o } else { q }, w as f32));
+                        g.surfaces.push(SurfaceGpu::new(
+                            &f.prepared(o),
+                            &polygon[..corners],
+                            li as u32,
+                        ));
                     }
                     continue;
                 }
-                for p in &planes {
-                    let quad = p.quad();
-                    emit(&quad, &mut g.volume, arr);
-                    let pl = plane_of(p.normal, p.light.point().unwrap_or(p.a));
-                    let flip = |v: glam::Vec4| FlipVertex {
-                        position: v.to_array(),
-                        plane: pl,
-                    };
-                    let first = g.flips.len() as u32;
-                    emit(&quad, &mut g.flips, flip);
-                    if paper_order {
-                        let count = g.flips.len() as u32 - first;
-                        paper_items.push((p.order_key(o), first, count));
+                // The shadow volume: the planes' quads and the caps, straight into the vertex
+                // arrays.
+                for f in &flips {
+                    if let FlipSurface::Plane(p) = f {
+                        emit(&p.quad(), &mut g.volume, arr);
                     }
                 }
-                // The caps straight into the vertex arrays; an undrawn caster's front caps are
-                // flip surfaces too.
-                front.clear();
                 shadow_caps_each(caster, sil, |f, b| {
                     g.volume.extend_from_slice(&f.map(arr));
                     if let Some(b) = b {
                         g.dark_caps.extend_from_slice(&b.map(arr));
                     }
-                    if !drawn {
-                        front.push(*f);
-                    }
                 });
-                if !drawn {
-                    // Front caps of an undrawn caster are crossed by view rays.
-                    g.flip_surfaces += front.len();
-                    for tri in &front {
-                        let p = tri.map(|v| v.truncate().as_dvec3());
-                        let n = (p[1] - p[0]).cross(p[2] - p[0]);
-                        let len = n.length();
-                        if len.is_nan() || len <= 0.0 {
-                            continue;
+                // The flip surfaces, each vertex with its lit-side plane.
+                for f in &flips {
+                    let Some((normal, point)) = f.lit_side() else {
+                        continue;
+                    };
+                    let pl = plane_of(normal, point);
+                    let vertex = |v: glam::Vec4| FlipVertex {
+                        position: v.to_array(),
+                        plane: pl,
+                    };
+                    let first = g.flips.len() as u32;
+                    match f {
+                        FlipSurface::Plane(p) => emit(&p.quad(), &mut g.flips, vertex),
+                        FlipSurface::Cap { p, .. } => {
+                            emit(&p.map(|q| q.as_vec3().extend(1.0)), &mut g.flips, vertex)
                         }
-                        let n = n / len;
-                        let pl = plane_of(n, p[0]);
-                        let flip = |v: glam::Vec4| FlipVertex {
-                            position: v.to_array(),
-                            plane: pl,
-                        };
-                        let first = g.flips.len() as u32;
-                        emit(tri, &mut g.flips, flip);
-                        if paper_order {
-                            let centroid = (p[0] + p[1] + p[2]) / 3.0;
-                            paper_items.push((geometry::order_key(source, o, centroid), first, 3));
-                        }
+                    }
+                    if paper_order {
+                        let count = g.flips.len() as u32 - first;
+                        paper_items.push((f.order_key(o), first, count));
                     }
                 }
             }
@@ -735,42 +697,44 @@ impl FrameGeometry {
     }
 }
 
-/// The silhouette cache's id of caster `key` (or its reversed twin) seen from light `li`.
-fn silhouette_id(li: usize, key: u64, reversed: bool) -> u64 {
-    ((li as u64) << 33) | (u64::from(reversed) << 32) | key
-}
-
-/// The caster key of a light's spot cone (object ids are the other u32 values).
-const CONE_KEY: u64 = u32::MAX as u64;
-
-/// One caster of one light in stages 1–2: its key, whether it is drawn, and whether it is the
+/// What the silhouette cache keeps one silhouette for: a caster seen from a light, or its
 /// reversed twin (the shadow volume of the back faces, geometry::ShadowSides).
-#[derive(Clone, Copy, Debug)]
-struct CasterRef {
-    key: u64,
-    drawn: bool,
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct SilhouetteKey {
+    caster: CasterId,
+    light: usize,
     reversed: bool,
 }
 
-/// The caster of light `li` with key `key` (an object id, or [`CONE_KEY`] for the spot cone),
-/// or its reversed twin (objects only, once built).
+/// The tag a caster's shadow planes carry ([`geometry::ShadowPlane::caster`]): the object's
+/// index, or `u32::MAX` for a spot's cone.
+fn caster_tag(id: CasterId) -> u32 {
+    match id {
+        CasterId::Object(ObjectId(k)) => k,
+        CasterId::SpotCone(_) => u32::MAX,
+    }
+}
+
+/// The caster `id` (an object, or the cone of the spot light with that index), or its
+/// reversed twin (objects only, once built).
 fn lookup_caster<'a>(
     casters: &'a HashMap<ObjectId, CachedCaster>,
     cones: &'a HashMap<usize, (u64, Caster, std::sync::Arc<geometry::Mesh>)>,
-    li: usize,
-    key: u64,
+    id: CasterId,
     reversed: bool,
 ) -> Option<&'a Caster> {
-    if key == CONE_KEY {
-        return (!reversed)
+    match id {
+        CasterId::SpotCone(li) => (!reversed)
             .then(|| cones.get(&li).map(|(_, c, _)| c))
-            .flatten();
-    }
-    let c = casters.get(&ObjectId(key as u32))?;
-    if reversed {
-        c.reversed.as_ref()
-    } else {
-        Some(&c.caster)
+            .flatten(),
+        CasterId::Object(object) => {
+            let c = casters.get(&object)?;
+            if reversed {
+                c.reversed.as_ref()
+            } else {
+                Some(&c.caster)
+            }
+        }
     }
 }
 
@@ -888,48 +852,34 @@ impl GeometryCache {
         }
     }
 
-    /// (key, drawn) of light `li`'s casters: objects in id order, then the light's spot cone.
-    fn caster_keys(&self, li: usize) -> Vec<(u64, bool)> {
-        let mut out: Vec<(u64, bool)> = self
-            .casters
-            .iter()
-            .map(|(id, c)| (u64::from(id.0), c.drawn))
-            .collect();
-        out.sort_by_key(|(k, _)| *k);
-        if self.cones.contains_key(&li) {
-            out.push((CONE_KEY, false));
-        }
-        out
-    }
-
-    fn caster_by_key(&self, li: usize, key: u64, reversed: bool) -> Option<&Caster> {
-        lookup_caster(&self.casters, &self.cones, li, key, reversed)
-    }
-
-    /// [`Caster::shadow_sides`] of object caster `key` for light `li` at `source`, kept until
-    /// the caster or the light moves (it is O(triangles) for a light inside the caster's
+    /// [`Caster::shadow_sides`] of object caster `object` for light `li` at `source`, kept
+    /// until the caster or the light moves (it is O(triangles) for a light inside the caster's
     /// bounds).
-    fn shadow_sides(&mut self, li: usize, key: u64, source: geometry::LightSource) -> ShadowSides {
-        let Some(c) = self.casters.get(&ObjectId(key as u32)) else {
+    fn shadow_sides(
+        &mut self,
+        li: usize,
+        object: ObjectId,
+        source: geometry::LightSource,
+    ) -> ShadowSides {
+        let Some(c) = self.casters.get(&object) else {
             return ShadowSides::Front;
         };
-        let id = silhouette_id(li, key, false);
         let (version, bits) = (c.caster.version(), source.bits());
-        if let Some(&(v, b, sides)) = self.sides.get(&id)
+        if let Some(&(v, b, sides)) = self.sides.get(&(object, li))
             && v == version
             && b == bits
         {
             return sides;
         }
         let sides = c.caster.shadow_sides(source);
-        self.sides.insert(id, (version, bits, sides));
+        self.sides.insert((object, li), (version, bits, sides));
         sides
     }
 
-    /// Builds the reversed twin of object caster `key` if it is not there yet; false (with a
-    /// note) when it cannot be built.
-    fn ensure_reversed(&mut self, key: u64, frame: &Frame) -> bool {
-        let Some(c) = self.casters.get_mut(&ObjectId(key as u32)) else {
+    /// Builds the reversed twin of object caster `object` if it is not there yet; false (with
+    /// a note) when it cannot be built.
+    fn ensure_reversed(&mut self, object: ObjectId, frame: &Frame) -> bool {
+        let Some(c) = self.casters.get_mut(&object) else {
             return false;
         };
         if c.reversed.is_some() {
@@ -944,7 +894,7 @@ impl GeometryCache {
                 let name = frame
                     .objects
                     .iter()
-                    .find(|o| u64::from(o.id.0) == key)
+                    .find(|o| o.id == object)
                     .map_or("?", |o| o.name.as_str());
                 let note = format!(
                     "object '{name}': its reversed mesh is not usable as a shadow caster ({e}); \

@@ -295,6 +295,10 @@ pub struct Caster<'a> {
     pub mesh: &'a Mesh,
     /// Its placement hash: recompute its silhouette when this or the light's version changes.
     pub version: u64,
+    /// Whether it is drawn (an object's `visible`; a spot's cone never is). A view ray can
+    /// cross an undrawn caster, so its light-facing triangles are flip surfaces too
+    /// (`geometry::flips`).
+    pub drawn: bool,
 }
 
 impl Frame {
@@ -313,6 +317,7 @@ impl Frame {
                 id: CasterId::Object(o.id),
                 mesh: &o.mesh,
                 version: o.version,
+                drawn: o.visible,
             })
             .collect();
         if let Some(spot) = &l.spot {
@@ -320,6 +325,7 @@ impl Frame {
                 id: CasterId::SpotCone(light),
                 mesh: &spot.caster,
                 version: l.version,
+                drawn: false,
             });
         }
         out

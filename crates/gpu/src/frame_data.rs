@@ -587,20 +587,8 @@ impl FrameGeometry {
                     }
                     continue;
                 }
-                // The shadow volume: the planes' quads and the caps, straight into the vertex
-                // arrays.
-                for f in &flips {
-                    if let FlipSurface::Plane(p) = f {
-                        emit(&p.quad(), &mut g.volume, arr);
-                    }
-                }
-                shadow_caps_each(caster, sil, |f, b| {
-                    g.volume.extend_from_slice(&f.map(arr));
-                    if let Some(b) = b {
-                        g.dark_caps.extend_from_slice(&b.map(arr));
-                    }
-                });
-                // The flip surfaces, each vertex with its lit-side plane.
+                // The shadow volume's side quads, and every flip surface with its lit-side plane
+                // on each vertex (planes first, then an undrawn caster's caps).
                 for f in &flips {
                     let Some((normal, point)) = f.lit_side() else {
                         continue;
@@ -612,7 +600,11 @@ impl FrameGeometry {
                     };
                     let first = g.flips.len() as u32;
                     match f {
-                        FlipSurface::Plane(p) => emit(&p.quad(), &mut g.flips, vertex),
+                        FlipSurface::Plane(p) => {
+                            let quad = p.quad();
+                            emit(&quad, &mut g.volume, arr);
+                            emit(&quad, &mut g.flips, vertex);
+                        }
                         FlipSurface::Cap { p, .. } => {
                             emit(&p.map(|q| q.as_vec3().extend(1.0)), &mut g.flips, vertex)
                         }
@@ -622,6 +614,13 @@ impl FrameGeometry {
                         paper_items.push((f.order_key(o), first, count));
                     }
                 }
+                // The shadow volume's caps, after its side quads.
+                shadow_caps_each(caster, sil, |f, b| {
+                    g.volume.extend_from_slice(&f.map(arr));
+                    if let Some(b) = b {
+                        g.dark_caps.extend_from_slice(&b.map(arr));
+                    }
+                });
             }
             if paper_order {
                 paper_items.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -1,7 +1,9 @@
 //! Configurations the paper's method must get right, each a test against the reference:
-//! shadow in shadow, the camera inside a shadow volume, the camera inside a bounded medium,
-//! the light inside a bounded medium, and the light inside a closed caster and inside an open
-//! one. Each test first checks that its scene really is the configuration it names.
+//! shadow in shadow (one light, and two casters under two lights), the camera inside a shadow
+//! volume, the camera inside a bounded medium, the light inside a bounded medium, an open mesh
+//! as a caster, and the light inside a closed caster and inside an open one. Each test first
+//! checks that its scene really is the configuration it names. The scenes are in testdata/,
+//! shared with crates/gpu/tests/special_cases.rs, which holds the GPU renderer to this one.
 
 mod common;
 
@@ -29,9 +31,14 @@ fn compare(name: &str, world: &World, tm: &scene::ToneMapping) {
     );
 }
 
-fn world(toml: &str) -> (World, scene::Frame) {
-    let scene = scene::Scene::from_toml_str(toml, "test.toml").unwrap();
-    let frame = scene.frame(0.0);
+/// A scene of testdata/ (shared with crates/gpu/tests/special_cases.rs, which holds the GPU
+/// renderer to this one), prepared.
+fn testdata(file: &str) -> (World, scene::Frame) {
+    let path = format!("{}/../../testdata/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let frame = scene::Scene::from_toml_str(&text, &path)
+        .unwrap()
+        .frame(0.0);
     (World::new(&frame), frame)
 }
 
@@ -57,35 +64,7 @@ fn shadow_in_shadow_stacked_planes() {
 
 #[test]
 fn camera_inside_a_shadow_volume() {
-    let (world, frame) = world(
-        r#"
-[camera]
-position = [0.0, 1.4, 0.5]
-look_at = [5.0, 0.4, -3.0]
-fov_y = 60.0
-[medium]
-kt = [0.12, 0.12, 0.12]
-albedo = [1.0, 1.0, 1.0]
-phase = "hg"
-g = 0.4
-[[lights]]
-name = "above"
-position = [0.0, 6.0, 0.0]
-intensity = [150.0, 140.0, 130.0]
-[[objects]]
-name = "roof"
-box = { size = [2.0, 0.1, 2.0] }
-translation = [0.0, 4.0, 0.0]
-[[objects]]
-name = "pillar"
-box = { size = [0.4, 2.5, 0.4] }
-translation = [4.0, 1.25, -2.0]
-[[objects]]
-name = "floor"
-box = { size = [30.0, 0.2, 30.0] }
-translation = [0.0, -0.1, 0.0]
-"#,
-    );
+    let (world, frame) = testdata("camera-in-shadow.toml");
     let camera = world.camera.position();
     assert!(
         world.shadow_count(0, camera) >= 1,
@@ -96,37 +75,7 @@ translation = [0.0, -0.1, 0.0]
 
 #[test]
 fn camera_inside_a_bounded_medium() {
-    let (world, frame) = world(
-        r#"
-[camera]
-position = [0.0, 1.5, 5.0]
-look_at = [0.0, 1.5, 0.0]
-fov_y = 55.0
-[[media]]
-name = "fog ball"
-kt = [0.25, 0.3, 0.35]
-albedo = [0.9, 0.9, 0.9]
-phase = "rayleigh"
-ambient = [0.01, 0.01, 0.02]
-sphere = { center = [0.0, 1.5, 2.5], radius = 3.2 }
-[[lights]]
-name = "key"
-position = [0.5, 4.8, -1.0]
-intensity = [120.0, 120.0, 120.0]
-[[objects]]
-name = "occluder"
-box = { size = [0.8, 0.15, 0.8] }
-translation = [0.3, 3.2, 0.2]
-[[objects]]
-name = "floor"
-box = { size = [30.0, 0.2, 30.0] }
-translation = [0.0, -0.1, 0.0]
-[[objects]]
-name = "wall"
-box = { size = [30.0, 10.0, 0.2] }
-translation = [0.0, 5.0, -3.0]
-"#,
-    );
+    let (world, frame) = testdata("camera-in-medium.toml");
     let camera = world.camera.position();
     assert!(
         world.media.bounded[0].shape.contains(camera),
@@ -142,33 +91,7 @@ translation = [0.0, 5.0, -3.0]
 
 #[test]
 fn light_inside_a_bounded_medium() {
-    let (world, frame) = world(
-        r#"
-[camera]
-position = [3.5, 2.2, 6.5]
-look_at = [0.0, 1.5, 0.0]
-fov_y = 50.0
-[[media]]
-name = "smoke box"
-kt = [0.35, 0.35, 0.35]
-albedo = [0.8, 0.8, 0.8]
-phase = "hg"
-g = 0.6
-box = { min = [-2.0, 0.0, -2.0], max = [2.0, 4.0, 2.0] }
-[[lights]]
-name = "inside"
-position = [0.0, 3.2, 0.0]
-intensity = [60.0, 55.0, 50.0]
-[[objects]]
-name = "ball"
-uv_sphere = { radius = 0.45, segments = 24, rings = 12 }
-translation = [0.4, 1.9, 0.3]
-[[objects]]
-name = "floor"
-box = { size = [30.0, 0.2, 30.0] }
-translation = [0.0, -0.1, 0.0]
-"#,
-    );
+    let (world, frame) = testdata("light-in-medium.toml");
     let shape = &world.media.bounded[0].shape;
     assert!(
         shape.contains(world.lights[0].position),
@@ -176,6 +99,33 @@ translation = [0.0, -0.1, 0.0]
     );
     assert!(!shape.contains(world.camera.position()));
     compare("light-in-medium", &world, &frame.tone_mapping);
+}
+
+#[test]
+fn overlapping_shadow_volumes_of_two_casters_and_two_lights() {
+    let (world, frame) = testdata("two-casters-two-lights.toml");
+    // For each light, the floor point behind the ball's centre lies in the shadow volumes of
+    // both casters (count 2).
+    let centre = glam::DVec3::new(0.3, 1.6, 0.2);
+    for (light, l) in frame.lights.iter().enumerate() {
+        let s = l.position;
+        let below = s + (centre - s) * (s.y / (s.y - centre.y));
+        assert_eq!(
+            world.shadow_count(light, below),
+            2,
+            "light {light} at {below}"
+        );
+    }
+    compare("two-casters-two-lights", &world, &frame.tone_mapping);
+}
+
+#[test]
+fn an_open_mesh_casts_its_shadow() {
+    let (world, frame) = testdata("open-teapot.toml");
+    // The teapot is open: both sides of it count for the lamp.
+    assert_eq!(sides(&frame, "teapot", "lamp"), geometry::ShadowSides::Both);
+    assert!(world.notes.is_empty(), "{:?}", world.notes);
+    compare("open-teapot", &world, &frame.tone_mapping);
 }
 
 /// The sides of `object`'s shadow for `light` (geometry::ShadowSides), from its world mesh.

@@ -13,6 +13,9 @@
 //! The compute mode's walks must also all be consistent (none going below 0) and within its
 //! 64 crossings per pixel.
 //!
+//! The scenes are in testdata/, shared with crates/cpu/tests/special_cases.rs, which holds the
+//! CPU renderer to the reference on each of them.
+//!
 //! Runs on lavapipe in CI; skips with a message only when there is no adapter and `CI` is unset.
 
 mod common;
@@ -21,27 +24,6 @@ use gpu::{RenderOptions, Renderer, ShadowMode};
 
 const W: u32 = 192;
 const H: u32 = 144;
-
-/// A shared floor, wall and material block for the scenes below.
-const ROOM: &str = r#"
-[[objects]]
-name = "floor"
-box = { size = [14.0, 0.2, 14.0] }
-translation = [0.0, -0.1, 0.0]
-material = { diffuse = [0.7, 0.7, 0.7] }
-
-[[objects]]
-name = "wall"
-box = { size = [14.0, 6.0, 0.2] }
-translation = [0.0, 3.0, -5.0]
-material = { diffuse = [0.6, 0.65, 0.7] }
-"#;
-
-fn frame_of(name: &str, toml: &str) -> scene::Frame {
-    let text = format!("{toml}\n{ROOM}");
-    let scene = scene::Scene::from_toml_str(&text, format!("{name}.toml")).expect("scene parses");
-    scene.frame(0.0)
-}
 
 fn check(name: &str, frame: &scene::Frame) {
     check_modes(name, frame, &[ShadowMode::Exact, ShadowMode::Compute]);
@@ -82,35 +64,9 @@ fn check_modes(name: &str, frame: &scene::Frame, held: &[ShadowMode]) {
 
 #[test]
 fn camera_inside_a_shadow_volume() {
-    // The camera sits under a slab, inside its shadow volume (count 1 at the camera), looking
-    // out at the lit floor and the shaft boundary.
-    let frame = frame_of(
-        "camera-in-shadow",
-        r#"
-[camera]
-position = [0.0, 1.2, 0.5]
-look_at = [3.0, 0.6, -3.0]
-fov_y = 60.0
-
-[medium]
-kt = [0.12, 0.12, 0.12]
-albedo = [0.9, 0.9, 0.9]
-phase = "hg"
-g = 0.3
-ambient = [0.002, 0.002, 0.002]
-
-[[lights]]
-name = "lamp"
-position = [0.0, 5.0, 0.0]
-intensity = [80.0, 80.0, 80.0]
-
-[[objects]]
-name = "slab"
-box = { size = [3.0, 0.2, 3.0] }
-translation = [0.0, 2.6, 0.0]
-material = { diffuse = [0.5, 0.4, 0.3] }
-"#,
-    );
+    // The camera sits under a roof, inside its shadow volume (count 1 at the camera), looking
+    // out at the lit floor, a pillar and the shaft boundary.
+    let frame = testdata_frame("camera-in-shadow.toml", |t| t);
     let world = cpu::World::new(&frame);
     assert_eq!(
         world.shadow_count(0, frame.camera.position()),
@@ -122,35 +78,9 @@ material = { diffuse = [0.5, 0.4, 0.3] }
 
 #[test]
 fn camera_inside_a_bounded_medium() {
-    // A fog box around the camera and the caster, clear air outside; the light is outside the
-    // box, so light paths enter it.
-    let frame = frame_of(
-        "camera-in-medium",
-        r#"
-[camera]
-position = [1.5, 1.6, 3.5]
-look_at = [0.0, 1.0, 0.0]
-fov_y = 55.0
-
-[[media]]
-name = "fog box"
-kt = [0.3, 0.35, 0.4]
-albedo = [0.9, 0.9, 0.9]
-phase = "rayleigh"
-box = { min = [-3.0, 0.0, -3.0], max = [3.0, 3.0, 4.5] }
-
-[[lights]]
-name = "lamp"
-position = [-1.0, 4.5, -1.0]
-intensity = [60.0, 55.0, 50.0]
-
-[[objects]]
-name = "ball"
-uv_sphere = { radius = 0.5, segments = 24, rings = 12 }
-translation = [-0.3, 1.6, -0.2]
-material = { diffuse = [0.8, 0.3, 0.3], specular = [0.3, 0.3, 0.3], shininess = 30.0 }
-"#,
-    );
+    // A fog ball around the camera and the occluder, clear air outside; the light is outside
+    // the ball, so light paths enter it.
+    let frame = testdata_frame("camera-in-medium.toml", |t| t);
     assert!(frame.medium.is_none());
     assert!(frame.media[0].shape.contains(frame.camera.position()));
     check("camera-in-medium", &frame);
@@ -158,40 +88,7 @@ material = { diffuse = [0.8, 0.3, 0.3], specular = [0.3, 0.3, 0.3], shininess = 
 
 #[test]
 fn overlapping_shadow_volumes_of_two_casters_and_two_lights() {
-    let frame = frame_of(
-        "two-casters-two-lights",
-        r#"
-[camera]
-position = [0.0, 2.5, 7.0]
-look_at = [0.0, 1.2, 0.0]
-fov_y = 50.0
-
-[medium]
-kt = [0.1, 0.1, 0.1]
-albedo = [1.0, 1.0, 1.0]
-phase = "isotropic"
-
-[[lights]]
-name = "warm"
-position = [-1.5, 4.5, 0.5]
-intensity = [50.0, 35.0, 20.0]
-
-[[lights]]
-name = "cool"
-position = [1.8, 4.0, -0.5]
-intensity = [20.0, 30.0, 50.0]
-
-[[objects]]
-name = "upper"
-box = { size = [2.6, 0.2, 2.6] }
-translation = [0.0, 3.0, 0.0]
-
-[[objects]]
-name = "lower"
-uv_sphere = { radius = 0.45, segments = 24, rings = 12 }
-translation = [0.3, 1.6, 0.2]
-"#,
-    );
+    let frame = testdata_frame("two-casters-two-lights.toml", |t| t);
     // For each light, the floor point behind the ball's centre lies in the shadow volumes of
     // both casters (count 2), and the two lights' shadows differ.
     let world = cpu::World::new(&frame);
@@ -210,33 +107,7 @@ translation = [0.3, 1.6, 0.2]
 
 #[test]
 fn light_inside_a_bounded_medium() {
-    let frame = frame_of(
-        "light-in-medium",
-        r#"
-[camera]
-position = [3.5, 2.2, 6.5]
-look_at = [0.0, 1.5, 0.0]
-fov_y = 50.0
-
-[[media]]
-name = "smoke box"
-kt = [0.35, 0.35, 0.35]
-albedo = [0.8, 0.8, 0.8]
-phase = "hg"
-g = 0.6
-box = { min = [-2.0, 0.0, -2.0], max = [2.0, 4.0, 2.0] }
-
-[[lights]]
-name = "inside"
-position = [0.0, 3.2, 0.0]
-intensity = [60.0, 55.0, 50.0]
-
-[[objects]]
-name = "ball"
-uv_sphere = { radius = 0.45, segments = 24, rings = 12 }
-translation = [0.4, 1.9, 0.3]
-"#,
-    );
+    let frame = testdata_frame("light-in-medium.toml", |t| t);
     assert!(frame.media[0].shape.contains(frame.lights[0].position));
     assert!(!frame.media[0].shape.contains(frame.camera.position()));
     check("light-in-medium", &frame);
@@ -247,36 +118,7 @@ fn an_open_mesh_casts_its_shadow() {
     // The Utah teapot as distributed: 96 boundary edges (lid and spout openings), so its
     // silhouettes include boundary edges and its shadow volume is bounded as
     // geometry::silhouette documents for open meshes.
-    let teapot = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/teapot-open.obj");
-    let frame = frame_of(
-        "open-teapot",
-        &format!(
-            r#"
-[camera]
-position = [2.5, 2.4, 5.5]
-look_at = [0.0, 1.0, 0.0]
-fov_y = 50.0
-
-[medium]
-kt = [0.1, 0.1, 0.1]
-albedo = [1.0, 1.0, 1.0]
-phase = "hg"
-g = 0.4
-
-[[lights]]
-name = "lamp"
-position = [0.6, 4.5, 0.4]
-intensity = [60.0, 58.0, 55.0]
-
-[[objects]]
-name = "teapot"
-mesh = "{teapot}"
-scale = 0.4
-translation = [0.0, 0.9, 0.0]
-material = {{ diffuse = [0.7, 0.6, 0.5] }}
-"#
-        ),
-    );
+    let frame = testdata_frame("open-teapot.toml", |t| t);
     assert!(frame.objects.iter().any(|o| o.name == "teapot"));
     // The floor under the teapot sees the lamp, through the gap between lid and rim, across the
     // base's inside only: a back face. With the light-facing triangles' volume alone both GPU

@@ -34,9 +34,14 @@ fn compare(name: &str, world: &World, tm: &scene::ToneMapping) {
 /// A scene of testdata/ (shared with crates/gpu/tests/special_cases.rs, which holds the GPU
 /// renderer to this one), prepared.
 fn testdata(file: &str) -> (World, scene::Frame) {
+    testdata_edited(file, |t| t)
+}
+
+/// [`testdata`] with `edit` applied to the file's text.
+fn testdata_edited(file: &str, edit: impl Fn(String) -> String) -> (World, scene::Frame) {
     let path = format!("{}/../../testdata/{file}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
-    let frame = scene::Scene::from_toml_str(&text, &path)
+    let frame = scene::Scene::from_toml_str(&edit(text), &path)
         .unwrap()
         .frame(0.0);
     (World::new(&frame), frame)
@@ -75,19 +80,36 @@ fn camera_inside_a_shadow_volume() {
 
 #[test]
 fn camera_inside_a_bounded_medium() {
-    let (world, frame) = testdata("camera-in-medium.toml");
-    let camera = world.camera.position();
-    assert!(
-        world.media.bounded[0].shape.contains(camera),
-        "camera outside the medium"
-    );
-    assert!(
-        !world.media.bounded[0]
-            .shape
-            .contains(world.lights[0].position)
-    );
-    compare("camera-in-medium", &world, &frame.tone_mapping);
+    // The fog ball, and a box of about its size in its place (the two shapes' ray intervals
+    // are separate code on the GPU).
+    for (name, shape) in [
+        ("camera-in-medium", None),
+        ("camera-in-box-medium", Some(BOX)),
+    ] {
+        let (world, frame) = testdata_edited("camera-in-medium.toml", |t| match shape {
+            Some(b) => {
+                assert!(t.contains(BALL), "the ball is not in the file");
+                t.replace(BALL, b)
+            }
+            None => t,
+        });
+        let camera = world.camera.position();
+        assert!(
+            world.media.bounded[0].shape.contains(camera),
+            "camera outside the medium"
+        );
+        assert!(
+            !world.media.bounded[0]
+                .shape
+                .contains(world.lights[0].position)
+        );
+        compare(name, &world, &frame.tone_mapping);
+    }
 }
+
+/// testdata/camera-in-medium.toml's fog ball, and the box that replaces it in a variant.
+const BALL: &str = "sphere = { center = [0.0, 1.5, 2.5], radius = 3.2 }";
+const BOX: &str = "box = { min = [-3.2, -1.7, -0.7], max = [3.2, 4.7, 5.7] }";
 
 #[test]
 fn light_inside_a_bounded_medium() {

@@ -40,7 +40,8 @@
 //! that is the back faces' volume alone, whose count is 1 at infinity. The renderers use the reversed
 //! caster in place of the caster, or beside it.
 //!
-//! **Cache.** [`SilhouetteCache`] keeps one silhouette per caster id and recomputes it only when
+//! **Cache.** [`SilhouetteCache`] keeps one silhouette per key (a caster seen from a light, as
+//! the caller names it) and recomputes it only when
 //! the caster's [`Caster::version`] changed (it moved or was rebuilt) or the light moved (any
 //! change of its position's bits), as in the paper's §5.1 step 1.
 

@@ -1,5 +1,5 @@
-//! Shadow planes: winding, caps, the paper's order key, camera facing, box culling, meshing,
-//! and the silhouette cache.
+//! Shadow planes: winding, caps, the paper's order key, the crossing's sign against the camera's
+//! side of the plane, and the silhouette cache.
 
 mod common;
 use common::plane_crossings;

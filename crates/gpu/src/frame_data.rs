@@ -271,7 +271,6 @@ struct CachedCaster {
     /// The object-space mesh it was built from (another scene may reuse the object id).
     mesh: std::sync::Arc<geometry::Mesh>,
     version: u64,
-    drawn: bool,
 }
 
 /// Per-renderer caches of casters and silhouettes (stage 1 work saved between frames).
@@ -502,7 +501,7 @@ impl FrameGeometry {
         if planes_wanted {
             cache.update_casters(frame);
         }
-        // Per light, the casters (id, drawn, side) whose silhouettes are now in the cache.
+        // Per light, (silhouette key, drawn) of the casters whose silhouettes are now cached.
         let mut silhouettes = Vec::new();
         for (li, light) in frame.lights.iter().enumerate() {
             let mut per = Vec::new();
@@ -771,7 +770,7 @@ impl GeometryCache {
                 self.casters.remove(&obj.id);
             }
             match self.casters.get_mut(&obj.id) {
-                Some(c) if c.version == obj.version => c.drawn = obj.visible,
+                Some(c) if c.version == obj.version => {}
                 Some(c) => {
                     c.caster
                         .set_world_from_object(obj.world_from_object.as_mat4());
@@ -779,7 +778,6 @@ impl GeometryCache {
                         r.set_world_from_object(obj.world_from_object.as_mat4());
                     }
                     c.version = obj.version;
-                    c.drawn = obj.visible;
                 }
                 None => match Caster::new(&obj.object_mesh, obj.world_from_object.as_mat4()) {
                     Ok(caster) => {
@@ -790,7 +788,6 @@ impl GeometryCache {
                                 reversed: None,
                                 mesh: std::sync::Arc::clone(&obj.object_mesh),
                                 version: obj.version,
-                                drawn: obj.visible,
                             },
                         );
                     }

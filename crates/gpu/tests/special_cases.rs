@@ -79,11 +79,19 @@ fn camera_inside_a_shadow_volume() {
 #[test]
 fn camera_inside_a_bounded_medium() {
     // A fog ball around the camera and the occluder, clear air outside; the light is outside
-    // the ball, so light paths enter it.
-    let frame = testdata_frame("camera-in-medium.toml", |t| t);
-    assert!(frame.medium.is_none());
-    assert!(frame.media[0].shape.contains(frame.camera.position()));
-    check("camera-in-medium", &frame);
+    // the ball, so light paths enter it. Then a box of about its size in its place, as
+    // crates/cpu/tests/special_cases.rs also checks against the reference.
+    let ball = "sphere = { center = [0.0, 1.5, 2.5], radius = 3.2 }";
+    let block = "box = { min = [-3.2, -1.7, -0.7], max = [3.2, 4.7, 5.7] }";
+    for (name, shape) in [("camera-in-medium", ball), ("camera-in-box-medium", block)] {
+        let frame = testdata_frame("camera-in-medium.toml", |t| {
+            assert!(t.contains(ball));
+            t.replace(ball, shape)
+        });
+        assert!(frame.medium.is_none());
+        assert!(frame.media[0].shape.contains(frame.camera.position()));
+        check(name, &frame);
+    }
 }
 
 #[test]

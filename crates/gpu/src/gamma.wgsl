@@ -195,6 +195,34 @@ fn seg_prefactor(s: Seg) -> f32 {
     return exp(-s.kt * (s.x_a + s.r_a)) / s.h;
 }
 
+// The geometry of one φ-form node, for the evaluators that need the node's distance x along
+// the ray (a bounded medium's light path, the renderer's per-piece sums in world.wgsl):
+// φ = φ_b + half (1 + node), ψ = π − φ = ψ_a + half (1 − node), sin(φ/2), sin(ψ/2), and
+// x = d + h cot φ, with cos φ and sin φ taken from ψ above π/2, where φ near π carries f32's
+// absolute rounding (see `fog_phi_node`, whose x is rounded in its own order).
+struct PhiNode {
+    phi: f32,
+    sh: f32,
+    ch: f32,
+    x: f32,
+}
+
+fn phi_node(s: Seg, half: f32, node: f32) -> PhiNode {
+    var out: PhiNode;
+    out.phi = s.phi_b + half * (1.0 + node);
+    let psi = s.psi_a + half * (1.0 - node);
+    out.sh = sin_acc(0.5 * out.phi);
+    out.ch = sin_acc(0.5 * psi);
+    var sin_phi = sin_acc(out.phi);
+    var cos_phi = cos_acc(out.phi);
+    if out.phi > 0.5 * PI {
+        sin_phi = sin_acc(psi);
+        cos_phi = -cos_acc(psi);
+    }
+    out.x = s.d + s.h * cos_phi / sin_phi;
+    return out;
+}
+
 // One φ-form node: p(w, w̄) e^{−u (t_k − t_a)} (gl.rs, `gl_phi!`).
 fn gl_node(s: Seg, phase: PhaseParams, half: f32, k: f32, x: f32) -> f32 {
     let dk = half * (1.0 - x);
@@ -411,19 +439,11 @@ fn gamma_bounded_gl16(
     var weights = GL16_WEIGHTS;
     var sum = 0.0;
     for (var i = 0u; i < 16u; i++) {
-        let phi = s.phi_b + half * (1.0 + nodes[i]);
-        let psi = s.psi_a + half * (1.0 - nodes[i]);
-        let sh = sin_acc(0.5 * phi);
-        let ch = sin_acc(0.5 * psi);
-        var sin_phi = sin_acc(phi);
-        var cos_phi = cos_acc(phi);
-        if phi > 0.5 * PI {
-            sin_phi = sin_acc(psi);
-            cos_phi = -cos_acc(psi);
-        }
-        let x = s.d + s.h * cos_phi / sin_phi;
+        let node = phi_node(s, half, nodes[i]);
+        let x = node.x;
         let r_m = shape_segment_length(shape, origin + x * dir, light);
-        sum += weights[i] * phase_w(phase, sh * sh, ch * ch) * exp(-s.kt * (r_m + x - x_entry));
+        sum += weights[i] * phase_w(phase, node.sh * node.sh, node.ch * node.ch)
+            * exp(-s.kt * (r_m + x - x_entry));
     }
     return half * sum / s.h;
 }

@@ -596,17 +596,11 @@ fn inscatter_piece(
                 x = mid + half * xk;
                 wt = wk * half;
             } else {
-                phi = s.phi_b + half * (1.0 + xk);
-                let psi = s.psi_a + half * (1.0 - xk);
-                sh = sin_acc(0.5 * phi);
-                let ch = sin_acc(0.5 * psi);
-                var sin_phi = sin_acc(phi);
-                var cos_phi = cos_acc(phi);
-                if phi > 0.5 * PI {
-                    sin_phi = sin_acc(psi);
-                    cos_phi = -cos_acc(psi);
-                }
-                x = s.d + s.h * cos_phi / sin_phi;
+                let node = phi_node(s, half, xk);
+                phi = node.phi;
+                sh = node.sh;
+                let ch = node.ch;
+                x = node.x;
                 if fog {
                     x = clamp(x, pa, pb);
                 }

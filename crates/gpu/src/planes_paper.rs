@@ -5,15 +5,20 @@
 //! Γ is evaluated per fragment, at the pixel ray's exact crossing with the plane, so the
 //! paper's order and stencil rule are the mode's only approximations, which is what the mode
 //! is kept to measure (why not per vertex: docs/architecture.md §8).
+//!
+//! With [`crate::RenderOptions::work`] two passes before it count each pixel's flip-surface
+//! fragments and Γ evaluations (stage 4's on pixels whose stencil is 0, and one per fragment
+//! the pass's shader keeps) into a buffer of their own; the pass itself is unchanged.
 
 use crate::GpuContext;
 use crate::frame_data::{FLIP_ATTRIBUTES, FlipVertex};
 use crate::pipeline::{
-    RenderPipelineDesc, color_attachment, color_target, depth_state, render_pipeline, shader,
+    RenderPipelineDesc, bind_group, color_attachment, color_target, compute_pipeline, depth_state,
+    entry, pipeline_layout, read_only_depth, render_pipeline, shader, storage, texture,
     vertex_buffer,
 };
 use crate::scene_pass::{ScenePass, Stream, scene_wgsl};
-use crate::target::{BLEND_ADD, FrameTargets, HdrFormat};
+use crate::target::{BLEND_ADD, FrameTargets, HdrFormat, ReadbackError, read_words};
 use crate::timing::{PassRecord, PassTimer};
 
 /// The complete WGSL of the paper-mode module.
@@ -49,9 +54,155 @@ const STENCIL_PAPER: wgpu::StencilState = wgpu::StencilState {
     write_mask: 0xff,
 };
 
-/// The paper mode's pipeline.
+/// The work counters' buffer for the present targets (2 words per pixel: fragments, Γ
+/// evaluations) and its bind groups: the counts, and the counts with the targets' stencil
+/// view.
+struct PaperWork {
+    width: u32,
+    height: u32,
+    counts: wgpu::Buffer,
+    group: wgpu::BindGroup,
+    lit_group: wgpu::BindGroup,
+}
+
+/// The counting passes, built on the first frame with the work counters on.
+struct PaperCounting {
+    work_layout: wgpu::BindGroupLayout,
+    lit_layout: wgpu::BindGroupLayout,
+    /// `fs_paper_count`: the planes' fragments, and those that evaluate Γ.
+    fragments: wgpu::RenderPipeline,
+    /// `cs_paper_lit_count`: stage 4's Γ evaluations of a light.
+    lit_count: wgpu::ComputePipeline,
+    work: Option<PaperWork>,
+}
+
+/// The paper mode's pipeline, and its counting passes once a frame counted its work.
 pub(crate) struct PaperPass {
+    module: wgpu::ShaderModule,
     pipeline: wgpu::RenderPipeline,
+    counting: Option<PaperCounting>,
+}
+
+/// The pass's render pipeline: flip vertices, fragment entry `fs` with `targets` and `depth`
+/// (the paper's stencil rule, or none), bind groups `layouts`.
+fn planes_pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    (label, fs): (&str, &str),
+    targets: &[Option<wgpu::ColorTargetState>],
+    depth: Option<wgpu::DepthStencilState>,
+    layouts: &[&wgpu::BindGroupLayout],
+) -> wgpu::RenderPipeline {
+    render_pipeline(
+        device,
+        RenderPipelineDesc {
+            label,
+            module,
+            vs: "vs_paper",
+            fs: Some(fs),
+            buffers: &[vertex_buffer::<FlipVertex>(&FLIP_ATTRIBUTES)],
+            targets,
+            depth_stencil: depth,
+            layouts,
+        },
+    )
+}
+
+impl PaperCounting {
+    fn new(device: &wgpu::Device, module: &wgpu::ShaderModule, scene: &ScenePass) -> PaperCounting {
+        // The counts alone for the planes' pass, which writes the stencil; the counts and the
+        // stencil for the stage-4 count before it.
+        let counts = entry(
+            0,
+            wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
+            storage(false),
+        );
+        let stencil = entry(
+            1,
+            wgpu::ShaderStages::COMPUTE,
+            texture(
+                wgpu::TextureSampleType::Uint,
+                wgpu::TextureViewDimension::D2,
+            ),
+        );
+        let layout = |label, entries: &[wgpu::BindGroupLayoutEntry]| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries,
+            })
+        };
+        let work_layout = layout("paper-mode work counters bind group layout", &[counts]);
+        let lit_layout = layout(
+            "paper-mode work counters and stencil bind group layout",
+            &[counts, stencil],
+        );
+        let (world, gbuffer) = (&scene.world_layout, &scene.gbuffer_layout);
+        // Every rasterized fragment, so no stencil test and no colour.
+        let fragments = planes_pipeline(
+            device,
+            module,
+            ("paper: count fragments", "fs_paper_count"),
+            &[],
+            depth_state(
+                scene.depth_format,
+                wgpu::CompareFunction::Always,
+                false,
+                wgpu::StencilState::default(),
+            ),
+            &[world, gbuffer, &work_layout],
+        );
+        let layout = pipeline_layout(device, "paper: lit Γ count", &[world, gbuffer, &lit_layout]);
+        let lit_count = compute_pipeline(device, &layout, module, "cs_paper_lit_count");
+        PaperCounting {
+            work_layout,
+            lit_layout,
+            fragments,
+            lit_count,
+            work: None,
+        }
+    }
+
+    /// Makes the work counters for `targets` unless the present ones are theirs.
+    fn ensure_work(&mut self, device: &wgpu::Device, targets: &FrameTargets) -> &PaperWork {
+        let fits = self
+            .work
+            .as_ref()
+            .is_some_and(|w| w.width == targets.width && w.height == targets.height);
+        if !fits {
+            let pixels = u64::from(targets.width) * u64::from(targets.height);
+            let counts = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("paper-mode work counters"),
+                size: (pixels * 8).max(16),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_DST
+                    | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let group = bind_group(
+                device,
+                "paper-mode work counters bind group",
+                &self.work_layout,
+                &[(0, counts.as_entire_binding())],
+            );
+            let lit_group = bind_group(
+                device,
+                "paper-mode work counters and stencil bind group",
+                &self.lit_layout,
+                &[
+                    (0, counts.as_entire_binding()),
+                    (1, wgpu::BindingResource::TextureView(&targets.stencil_view)),
+                ],
+            );
+            self.work = Some(PaperWork {
+                width: targets.width,
+                height: targets.height,
+                counts,
+                group,
+                lit_group,
+            });
+        }
+        self.work.as_ref().expect("made above")
+    }
 }
 
 impl PaperPass {
@@ -64,38 +215,107 @@ impl PaperPass {
             "paper shadow planes (planes_paper.wgsl)",
             paper_wgsl(),
         );
-        let pipeline = render_pipeline(
+        let pipeline = planes_pipeline(
             device,
-            RenderPipelineDesc {
-                label: "paper: sorted shadow planes",
-                module: &module,
-                vs: "vs_paper",
-                fs: Some("fs_paper"),
-                buffers: &[vertex_buffer::<FlipVertex>(&FLIP_ATTRIBUTES)],
-                targets: &[color_target(hdr_format.texture_format(), Some(BLEND_ADD))],
-                depth_stencil: depth_state(
-                    scene.depth_format,
-                    wgpu::CompareFunction::Always,
-                    false,
-                    STENCIL_PAPER,
-                ),
-                layouts: &[&scene.world_layout, &scene.gbuffer_layout],
-            },
+            &module,
+            ("paper: sorted shadow planes", "fs_paper"),
+            &[color_target(hdr_format.texture_format(), Some(BLEND_ADD))],
+            depth_state(
+                scene.depth_format,
+                wgpu::CompareFunction::Always,
+                false,
+                STENCIL_PAPER,
+            ),
+            &[&scene.world_layout, &scene.gbuffer_layout],
         );
-        PaperPass { pipeline }
+        PaperPass {
+            module,
+            pipeline,
+            counting: None,
+        }
+    }
+
+    /// Drops the work counters (their bind group holds a view of targets about to be
+    /// replaced).
+    pub(crate) fn forget_work(&mut self) {
+        if let Some(counting) = &mut self.counting {
+            counting.work = None;
+        }
+    }
+
+    /// Clears the work counters of `targets` (made if needed, with the counting pipelines
+    /// after `scene`'s passes), before a counted frame.
+    pub(crate) fn begin_frame(
+        &mut self,
+        context: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &ScenePass,
+        targets: &FrameTargets,
+    ) {
+        let device = &context.device;
+        let counting = self
+            .counting
+            .get_or_insert_with(|| PaperCounting::new(device, &self.module, scene));
+        let work = counting.ensure_work(device, targets);
+        encoder.clear_buffer(&work.counts, 0, None);
     }
 
     /// Stage 5 of one light (its uniform at `offset`): `planes`, in the paper's order, with
-    /// its stencil rule on the light's shadow-volume count.
+    /// its stencil rule on the light's shadow-volume count. With `work` (after
+    /// [`PaperPass::begin_frame`]) the light's stage-4 Γ evaluations and the planes'
+    /// fragments are counted first, by passes of their own.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn encode_light(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut PassTimer<'_>,
+        log: &mut Vec<PassRecord>,
         targets: &FrameTargets,
         world: &wgpu::BindGroup,
         offset: &[u32],
         planes: Stream<'_>,
-    ) -> PassRecord {
+        work: bool,
+    ) {
+        if work {
+            let counting = self
+                .counting
+                .as_ref()
+                .expect("begin_frame made the counters");
+            let work = counting
+                .work
+                .as_ref()
+                .expect("begin_frame made the counters");
+            let label = "paper: count lit Γ";
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(label),
+                timestamp_writes: None,
+            });
+            log.push(PassRecord::compute(label, &["stencil view"]));
+            pass.set_pipeline(&counting.lit_count);
+            pass.set_bind_group(0, world, offset);
+            pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+            pass.set_bind_group(2, &work.lit_group, &[]);
+            pass.dispatch_workgroups(targets.width.div_ceil(8), targets.height.div_ceil(8), 1);
+            drop(pass);
+            let label = "paper: count fragments";
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some(label),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(read_only_depth(&targets.depth_view)),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            log.push(PassRecord::render(label, true, false));
+            if let Some((buffer, count)) = planes {
+                pass.set_pipeline(&counting.fragments);
+                pass.set_bind_group(0, world, offset);
+                pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+                pass.set_bind_group(2, &work.group, &[]);
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(0..count, 0..1);
+            }
+        }
         let label = "paper: sorted shadow planes";
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
@@ -115,6 +335,7 @@ impl PaperPass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        log.push(PassRecord::render(label, true, true));
         if let Some((buffer, count)) = planes {
             pass.set_bind_group(0, world, offset);
             pass.set_bind_group(1, &targets.gbuffer_group, &[]);
@@ -123,6 +344,18 @@ impl PaperPass {
             pass.set_pipeline(&self.pipeline);
             pass.draw(0..count, 0..1);
         }
-        PassRecord::render(label, true, true)
+    }
+
+    /// The last counted frame's work counters, per pixel: flip-surface fragments, Γ
+    /// evaluations.
+    pub(crate) fn read_work(&self, context: &GpuContext) -> Result<Vec<[u32; 2]>, ReadbackError> {
+        let work = self
+            .counting
+            .as_ref()
+            .and_then(|c| c.work.as_ref())
+            .expect("a counted frame made the counters");
+        let pixels = work.width as usize * work.height as usize;
+        let words = read_words(context, &work.counts, 2 * pixels)?;
+        Ok(words.chunks_exact(2).map(|p| [p[0], p[1]]).collect())
     }
 }

@@ -271,6 +271,7 @@ impl Renderer {
         }
         // A pool grown for another size starts again from the options' size.
         self.exact.forget_lists();
+        self.paper.forget_work();
         self.pool_nodes_per_pixel = 0;
         self.targets = Some(FrameTargets::new(
             context,
@@ -416,7 +417,24 @@ impl Renderer {
         let mode = options.shadow_mode;
         match mode {
             // No lists and no walks: nothing to read back.
-            ShadowMode::March | ShadowMode::Paper => {}
+            ShadowMode::March => {}
+            ShadowMode::Paper => {
+                if options.work {
+                    let words = self.paper.read_work(context)?;
+                    let of = |k: usize| Distribution::of(words.iter().map(|p| p[k]));
+                    stats.work = Some(WorkCounters {
+                        mode,
+                        flip_surfaces: stats.flip_surfaces,
+                        gamma_per_pixel: of(1),
+                        tile_pairs: None,
+                        tested_per_pixel: None,
+                        crossings_per_pixel: None,
+                        overflowed_pixels: None,
+                        fragments_per_pixel: Some(of(0)),
+                        resolve_list: None,
+                    });
+                }
+            }
             ShadowMode::Compute => {
                 let targets = self.targets.as_ref().expect("targets exist");
                 let compute = self.compute.as_mut().expect("built before the frame");
@@ -546,6 +564,10 @@ impl Renderer {
         if mode == ShadowMode::Exact {
             self.exact.begin_frame(&mut encoder, work);
         }
+        if mode == ShadowMode::Paper && work {
+            self.paper
+                .begin_frame(context, &mut encoder, &self.scene, t);
+        }
 
         // Stage 3: depth pre-pass into the G-buffer (the stencil aspect is cleared only for
         // the modes with stencil volumes).
@@ -643,14 +665,16 @@ impl Renderer {
                             work,
                         );
                     } else {
-                        log.push(self.paper.encode_light(
+                        self.paper.encode_light(
                             &mut encoder,
                             &mut timer,
+                            &mut log,
                             t,
                             &world,
                             &offset,
                             stream(&b.paper, lg.paper.len()),
-                        ));
+                            work,
+                        );
                     }
                 }
             }

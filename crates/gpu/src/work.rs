@@ -52,9 +52,7 @@ pub struct WorkCounters {
     pub crossings_per_pixel: Option<Distribution>,
     /// Compute mode: pixel-light walks with more crossings than the 64 kept.
     pub overflowed_pixels: Option<u32>,
-    /// Exact mode: shadow-plane fragments rasterized per pixel. (Paper mode: not counted;
-    /// its fragments that fail the stencil test never reach a shader, so counting them would
-    /// take an occlusion query per plane. Its whole [`WorkCounters`] is not collected.)
+    /// Exact and paper modes: flip-surface fragments rasterized per pixel.
     pub fragments_per_pixel: Option<Distribution>,
     /// Exact mode: crossing-list lengths the resolve sorted per pixel.
     pub resolve_list: Option<Distribution>,

@@ -156,6 +156,18 @@ fn work_counters_match_a_hand_count_and_repeat() {
     assert_eq!(exact_work.resolve_list, Some(exact(2)));
     assert_eq!(exact_work.gamma_per_pixel, exact(3));
     assert_eq!(exact_work.tile_pairs, None);
+    // The paper mode rasterizes the same two triangles per pixel, and evaluates Γ in stage 4
+    // and at both crossings in front of the background's far end (its shader evaluates Γ at
+    // every fragment it does not discard, whatever the stencil test then decides): 3.
+    let (_, paper_stats) = renderer
+        .render(&context, &frame, 4, 4, &options(ShadowMode::Paper, true))
+        .expect("render");
+    let paper_work = paper_stats.work.expect("paper-mode work counters");
+    assert_eq!(paper_work.mode, ShadowMode::Paper);
+    assert_eq!(paper_work.flip_surfaces, 4);
+    assert_eq!(paper_work.fragments_per_pixel, Some(exact(2)));
+    assert_eq!(paper_work.gamma_per_pixel, exact(3));
+    assert_eq!(paper_work.resolve_list, None);
     // The same frame counts the same work, here and on a built-in scene with thousands of
     // planes, after other frames in between.
     assert_eq!(run(&mut renderer), work);
@@ -170,6 +182,19 @@ fn work_counters_match_a_hand_count_and_repeat() {
     let _ = run(&mut renderer);
     assert_eq!(count(&mut renderer), first);
     assert!(first.tile_pairs.unwrap() > 1000, "{first:?}");
+    // The paper and exact modes draw the same flip triangles (in another order), so they
+    // rasterize the same fragments; the paper mode's counts repeat too.
+    let counted = |renderer: &mut Renderer, mode| {
+        let (_, stats) = renderer
+            .render(&context, &pens, 64, 48, &options(mode, true))
+            .expect("render");
+        stats.work.expect("work counters")
+    };
+    let paper = counted(&mut renderer, ShadowMode::Paper);
+    let exact_pens = counted(&mut renderer, ShadowMode::Exact);
+    assert_eq!(paper.fragments_per_pixel, exact_pens.fragments_per_pixel);
+    assert!(paper.fragments_per_pixel.unwrap().mean > 1.0, "{paper:?}");
+    assert_eq!(counted(&mut renderer, ShadowMode::Paper), paper);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

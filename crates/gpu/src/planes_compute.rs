@@ -1,11 +1,14 @@
 //! Stage 5 in compute ([`crate::ShadowMode::Compute`]): the analytic CPU renderer's method on
 //! the GPU, after the raster depth pre-pass. `planes_compute.wgsl` holds the passes:
 //!
-//! 1. **bin** (three dispatches): every flip surface (shadow plane, or front cap of an undrawn
-//!    caster) is clipped to the view frustum, projected, and counted into the 16 × 16 screen
-//!    tiles its footprint (grown by a margin) may cover, one row of tiles at a time; a
-//!    one-workgroup scan turns the counts into list offsets; the same walk then writes the
-//!    lists. Work: O(rows + tiles covered) per surface.
+//! 1. **bin** (four dispatches): each 16 × 16 screen tile finds its farthest visible point;
+//!    every flip surface (shadow plane, or front cap of an undrawn caster) is clipped to the
+//!    view frustum, projected, and counted into the tiles its footprint (grown by a margin)
+//!    may cover, one row of tiles at a time, except the tiles whose farthest visible point is
+//!    nearer than the surface's plane (depth-range culling: no ray of such a tile crosses the
+//!    surface in front of its visible point, so the images do not change); a one-workgroup
+//!    scan turns the counts into list offsets; the same walk then writes the lists. Work:
+//!    O(rows + tiles covered) per surface.
 //! 2. **shade** (one dispatch, a workgroup per tile, so that its threads read one list): per
 //!    light, each pixel intersects its primary ray with its tile's surfaces exactly, keeps the
 //!    crossings in front of its visible point P (at most 64; more are counted), sorts them and
@@ -19,7 +22,7 @@
 //! Γ evaluations; [`crate::WorkCounters`] reports both.
 //!
 //! It uses only what WebGPU allows by default: 7 storage buffers per stage (of 8), 1 KiB of
-//! workgroup memory (the scan's), 256 invocations per workgroup, a write-only storage texture
+//! workgroup memory (the scan's; the tile-depth pass uses 4 bytes), 256 invocations per workgroup, a write-only storage texture
 //! of the radiance format, no float atomics, no timestamp queries needed.
 //!
 //! (A first version loaded each tile's surfaces into workgroup memory in batches of 128 behind
@@ -91,6 +94,7 @@ pub fn compute_wgsl(format: HdrFormat) -> String {
 /// The compute mode's pipelines and buffers (kept across frames; they grow, never shrink).
 pub(crate) struct ComputePass {
     layout: wgpu::BindGroupLayout,
+    tile_depth: wgpu::ComputePipeline,
     bin_count: wgpu::ComputePipeline,
     scan: wgpu::ComputePipeline,
     bin_fill: wgpu::ComputePipeline,
@@ -153,6 +157,7 @@ impl ComputePass {
         );
         let make = |entry_point: &str| compute_pipeline(device, &pass_layout, &module, entry_point);
         ComputePass {
+            tile_depth: make("cs_tile_depth"),
             bin_count: make("cs_bin_count"),
             scan: make("cs_scan"),
             bin_fill: make("cs_bin_fill"),
@@ -219,7 +224,8 @@ impl ComputePass {
         self.surfaces
             .write(device, queue, bytemuck::cast_slice(&self.staging));
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
-        let bins_size = (2 * slots + 1) * 4;
+        // Counts, offsets and the total, then each tile's farthest visible distance.
+        let bins_size = (2 * slots + 1 + u64::from(tiles_x * tiles_y)) * 4;
         ensure(device, &mut self.bins, RESOURCES[2], bins_size, storage);
         ensure(
             device,
@@ -246,6 +252,7 @@ impl ComputePass {
             self.work.as_ref().expect("ensured"),
         );
         encoder.clear_buffer(bins, 0, Some(slots * 4));
+        // (The tile distances are written whole by cs_tile_depth.)
         encoder.clear_buffer(work, 0, Some(WORK_HEADER * 4));
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("compute mode bind group"),
@@ -287,6 +294,8 @@ impl ComputePass {
                 pass.set_bind_group(i as u32, *g, if i == 0 { &[0] } else { &[] });
             }
             let surface_groups = surface_count.div_ceil(crate::border::BIN_GROUP);
+            pass.set_pipeline(&self.tile_depth);
+            pass.dispatch_workgroups(tiles_x, tiles_y, 1);
             if surface_groups > 0 {
                 pass.set_pipeline(&self.bin_count);
                 pass.dispatch_workgroups(surface_groups, 1, 1);

@@ -1,9 +1,13 @@
 // Stage 5, compute mode: the analytic CPU renderer's method (crates/cpu analytic.rs) as compute
 // passes, after the raster depth pre-pass. No stencil, no per-pixel lists, no atomic per
 // crossing:
+//   0. cs_tile_depth: one workgroup per 16 × 16 screen tile finds the farthest visible point
+//      of its pixels;
 //   1. cs_bin_count: one thread per flip surface (shadow plane or front cap of an undrawn
 //      caster, all lights) finds the 16 × 16 screen tiles its footprint may cover and counts
-//      itself into each (one atomic per tile–surface pair);
+//      itself into each (one atomic per tile–surface pair), except the tiles whose farthest
+//      visible point is nearer than any crossing of their pixel rays with the surface's plane
+//      (none of them can cross it in front of its visible point);
 //   2. cs_scan: one workgroup turns the per-tile counts into list offsets;
 //   3. cs_bin_fill: the same footprint walk writes each surface's index into its tiles' lists;
 //   4. cs_shade: one workgroup per tile and one thread per pixel (all threads of a workgroup
@@ -68,7 +72,9 @@ struct SurfaceTest {
 @group(2) @binding(0) var<uniform> params: ComputeParams;
 @group(2) @binding(1) var<storage, read> surfaces: array<Surface>;
 // [0, M): per-tile counts (M = lights × tiles per light), then reused as fill cursors;
-// [M, 2M]: list offsets (exclusive scan; [2M] = total).
+// [M, 2M]: list offsets (exclusive scan; [2M] = total); [2M + 1, 2M + 1 + T): per tile (T
+// tiles, the same for every light), the bits of the largest distance |OP| of its pixels'
+// visible points (+∞ where a pixel sees the background), which the binning culls by.
 @group(2) @binding(2) var<storage, read_write> bins: array<atomic<u32>>;
 @group(2) @binding(3) var<storage, read_write> entries: array<u32>;
 // WORK_HEADER counters, then per pixel (when params.lists.y = 1): surfaces tested, crossings
@@ -180,16 +186,132 @@ fn band_extent(fp: Footprint, y0: f32, y1: f32) -> vec2<f32> {
     return vec2<f32>(lo, hi);
 }
 
+// Where the tiles' largest visible distances start in `bins`.
+fn tile_depth_base() -> u32 {
+    return 2u * params.tiles.z * params.lists.z + 1u;
+}
+
+var<workgroup> tile_far: atomic<u32>;
+
+// The largest distance |OP| of the tile's visible points, +∞ if one of its pixels sees the
+// background (as f32 bits: non-negative floats order as their bits).
+@compute @workgroup_size(TILE, TILE)
+fn cs_tile_depth(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+) {
+    if lid == 0u {
+        atomicStore(&tile_far, 0u);
+    }
+    workgroupBarrier();
+    if gid.x < u32(frame.up.w) && gid.y < u32(frame.forward.w) {
+        let x_end = textureLoad(gbuffer_position, vec2<i32>(gid.xy), 0).w;
+        var bits = 0x7f800000u;
+        if x_end >= 0.0 {
+            bits = bitcast<u32>(x_end);
+        }
+        atomicMax(&tile_far, bits);
+    }
+    workgroupBarrier();
+    if lid == 0u {
+        atomicStore(&bins[tile_depth_base() + wid.y * params.tiles.x + wid.x], atomicLoad(&tile_far));
+    }
+}
+
+// A lower bound on the distance x of the crossing of the surface's plane by any pixel ray of
+// tile (tx, ty). The ray through a point (u, v) of the image plane at distance 1 is
+// D = f + u·r + v·up, and x = n_dot / (n·D/|D|). n·D is linear in (u, v), so |n·D| is largest
+// at a corner of the tile's rectangle (of which every pixel centre is inside), and |D| ≥ the
+// smallest √(1 + u² + v²) over the rectangle. `k` holds n·f, n·r·sx and n·up·sy. The
+// denominator carries 10⁻⁵ |n| for the f32 rounding of the pixel's n·d (about 10⁻⁷ |n|), and
+// the result loses 10⁻⁴ of itself for that of its own and the pixel's x. Infinite (cull) only
+// where no ray of the tile meets the plane.
+fn tile_reach(k: vec3<f32>, n_dot: f32, n_len: f32, tx: u32, ty: u32) -> f32 {
+    let width = frame.up.w;
+    let height = frame.forward.w;
+    let tile = f32(TILE);
+    let x0 = 2.0 * f32(tx) * tile / width - 1.0;
+    let x1 = 2.0 * f32(tx + 1u) * tile / width - 1.0;
+    let y0 = 1.0 - 2.0 * f32(ty + 1u) * tile / height;
+    let y1 = 1.0 - 2.0 * f32(ty) * tile / height;
+    let c00 = abs(k.x + x0 * k.y + y0 * k.z);
+    let c10 = abs(k.x + x1 * k.y + y0 * k.z);
+    let c01 = abs(k.x + x0 * k.y + y1 * k.z);
+    let c11 = abs(k.x + x1 * k.y + y1 * k.z);
+    let most = max(max(c00, c10), max(c01, c11));
+    let u = clamp(0.0, x0, x1) * params.clip.z;
+    let v = clamp(0.0, y0, y1) * params.clip.w;
+    let least = sqrt(1.0 + u * u + v * v);
+    return (1.0 - 1.0e-4) * n_dot / (most / least + 1.0e-5 * n_len);
+}
+
+// The distance from O (the origin of the surface's corners) to the point p + t·q, t ≥ 0 (a ray;
+// t ≤ 1 too for a segment), less 10⁻⁵ |p| for its f32 rounding.
+fn piece_distance(p: vec3<f32>, q: vec3<f32>, segment: bool) -> f32 {
+    let qq = dot(q, q);
+    var t = 0.0;
+    if qq > 0.0 {
+        t = max(-dot(p, q) / qq, 0.0);
+        if segment {
+            t = min(t, 1.0);
+        }
+    }
+    return length(p + t * q) - 1.0e-5 * length(p);
+}
+
+// A lower bound on the distance from O of every point of the surface (a convex polygon whose
+// corners at infinity are directions): the distance of its plane where O's foot on the plane
+// is inside the polygon (the ray from O along the normal crosses it), else of its boundary:
+// the finite edges, and the rays from a finite corner toward a corner at infinity (an edge
+// between two corners at infinity is at infinity). Less 10⁻⁴ of itself for f32 rounding.
+fn surface_distance(s: Surface, test: SurfaceTest) -> f32 {
+    let n = s.n.xyz;
+    let n_len = length(n);
+    if !(n_len > 0.0) {
+        return 0.0;
+    }
+    let plane = abs(s.n.w) / n_len;
+    if crossing(test, sign(s.n.w) * n / n_len) != 0.0 {
+        return (1.0 - 1.0e-4) * plane;
+    }
+    var least = 1.0e30;
+    let count = s.info.y;
+    for (var k = 0u; k < count; k++) {
+        let a = s.polygon[k];
+        let b = s.polygon[(k + 1u) % count];
+        if a.w > 0.5 && b.w > 0.5 {
+            least = min(least, piece_distance(a.xyz, b.xyz - a.xyz, true));
+        } else if a.w > 0.5 {
+            least = min(least, piece_distance(a.xyz, b.xyz, false));
+        } else if b.w > 0.5 {
+            least = min(least, piece_distance(b.xyz, a.xyz, false));
+        }
+    }
+    return (1.0 - 1.0e-4) * max(least, plane);
+}
+
 // Counts (fill = false) or lists (fill = true) surface `index` in every tile its footprint,
 // grown by the margin, may cover: conservative (a tile may list a surface that misses it, never
-// miss one that a pixel ray of it crosses). The same arithmetic runs in both passes, so the
-// fill writes exactly the entries the count made room for.
+// miss one that a pixel ray of it crosses in front of its visible point). A tile whose
+// farthest visible point is nearer than the surface (surface_distance), or than every
+// crossing of its rays with the surface's plane (tile_reach), is skipped: no crossing of its
+// rays with the surface is in front of any of its visible points. The same
+// arithmetic runs in both passes, so the fill writes exactly the entries the count made room
+// for.
 fn bin_surface(index: u32, fill: bool) {
     let s = surfaces[index];
     let fp = footprint(s);
     if fp.count == 0u && !fp.everywhere {
         return;
     }
+    let n = s.n.xyz;
+    let k = vec3<f32>(dot(n, frame.forward.xyz), dot(n, frame.right.xyz) * params.clip.z,
+        dot(n, frame.up.xyz) * params.clip.w);
+    let n_dot = abs(s.n.w);
+    let n_len = length(n);
+    let depths = tile_depth_base();
+    let near = surface_distance(s, SurfaceTest(s.n, s.e[0], s.e[1], s.e[2]));
     let tx_n = params.tiles.x;
     let ty_n = params.tiles.y;
     let base = s.info.x * params.tiles.z;
@@ -229,6 +351,10 @@ fn bin_surface(index: u32, fill: bool) {
             tx1 = u32(min(b, f32(tx_n - 1u)));
         }
         for (var tx = tx0; tx <= tx1; tx++) {
+            let far = bitcast<f32>(atomicLoad(&bins[depths + ty * tx_n + tx]));
+            if far < INFINITE_LENGTH && max(near, tile_reach(k, n_dot, n_len, tx, ty)) > far {
+                continue;
+            }
             let slot = base + ty * tx_n + tx;
             if fill {
                 let m = params.tiles.z * params.lists.z;

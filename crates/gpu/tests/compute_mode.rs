@@ -291,3 +291,76 @@ translation = [0.0, 0.0, 12.0]
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn tiles_skip_surfaces_behind_their_visible_points() {
+    // A box caster with the light between it and a wall that fills the view and casts no
+    // shadow: the box's shadow volume lies beyond the wall, so every tile's farthest visible
+    // point (on the wall, 5 away) is nearer than any crossing of its rays with the box's
+    // shadow planes (beyond 14), and the binning lists none. Without the wall the same
+    // surfaces are listed, and with it the image is the exact mode's.
+    let Some(context) = gpu::test_context() else {
+        return;
+    };
+    let toml = |wall: bool| {
+        let mut s = String::from(
+            r#"
+[camera]
+position = [0.0, 0.0, 10.0]
+look_at = [0.0, 0.0, 0.0]
+fov_y = 40.0
+resolution = [32, 32]
+
+[medium]
+kt = [0.05, 0.05, 0.05]
+albedo = [1.0, 1.0, 1.0]
+phase = "isotropic"
+
+[[lights]]
+name = "lamp"
+position = [0.0, 0.0, 0.0]
+intensity = [50.0, 50.0, 50.0]
+
+[[objects]]
+name = "caster"
+box = { size = [1.0, 1.0, 1.0] }
+translation = [0.3, 0.2, -5.0]
+"#,
+        );
+        if wall {
+            s.push_str(
+                r#"
+[[objects]]
+name = "wall"
+box = { size = [40.0, 40.0, 0.2] }
+translation = [0.0, 0.0, 5.0]
+casts_shadow = false
+"#,
+            );
+        }
+        scene::Scene::from_toml_str(&s, "culling.toml")
+            .expect("culling scene parses")
+            .frame(0.0)
+    };
+    let mut renderer = Renderer::new(&context);
+    let work = |renderer: &mut Renderer, frame: &scene::Frame, mode| {
+        let (image, stats) =
+            common::gpu_image(&context, renderer, frame, 32, 32, &options(mode, true));
+        (image, stats.work.expect("work counters"))
+    };
+    let (_, open) = work(&mut renderer, &toml(false), ShadowMode::Compute);
+    assert!(open.flip_surfaces >= 4, "{open:?}");
+    assert!(open.tile_pairs.unwrap() > 0, "{open:?}");
+    let walled = toml(true);
+    let (image, culled) = work(&mut renderer, &walled, ShadowMode::Compute);
+    assert_eq!(culled.flip_surfaces, open.flip_surfaces);
+    assert_eq!(culled.tile_pairs, Some(0), "{culled:?}");
+    assert_eq!(culled.tested_per_pixel.unwrap().max, 0);
+    let (exact, _) = work(&mut renderer, &walled, ShadowMode::Exact);
+    // Lit fog in front of the wall, so the comparison sees light. Each pixel is one lit
+    // interval from O to P in both modes, evaluated by the same Γ code: they agree to f32
+    // rounding (below 1e-5 on the special-case scenes), 1e-4 allows for it.
+    assert!(exact.rgb.iter().map(|p| p[0] + p[1] + p[2]).sum::<f32>() > 0.0);
+    let error = common::relative_rmse("culling-wall", &image, &exact, 1e-4);
+    assert!(error < 1e-4, "compute against exact: {error}");
+}

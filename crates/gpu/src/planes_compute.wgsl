@@ -265,9 +265,9 @@ fn piece_distance(p: vec3<f32>, q: vec3<f32>, segment: bool) -> f32 {
 // is inside the polygon (the ray from O along the normal crosses it), else of its boundary:
 // the finite edges, and the rays from a finite corner toward a corner at infinity (an edge
 // between two corners at infinity is at infinity). Less 10⁻⁴ of itself for f32 rounding.
-fn surface_distance(s: Surface, test: SurfaceTest) -> f32 {
+// n_len: |n|.
+fn surface_distance(s: Surface, test: SurfaceTest, n_len: f32) -> f32 {
     let n = s.n.xyz;
-    let n_len = length(n);
     if !(n_len > 0.0) {
         return 0.0;
     }
@@ -311,7 +311,7 @@ fn bin_surface(index: u32, fill: bool) {
     let n_dot = abs(s.n.w);
     let n_len = length(n);
     let depths = tile_depth_base();
-    let near = surface_distance(s, SurfaceTest(s.n, s.e[0], s.e[1], s.e[2]));
+    let near = surface_distance(s, SurfaceTest(s.n, s.e[0], s.e[1], s.e[2]), n_len);
     let tx_n = params.tiles.x;
     let ty_n = params.tiles.y;
     let base = s.info.x * params.tiles.z;

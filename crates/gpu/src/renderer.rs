@@ -421,17 +421,10 @@ impl Renderer {
             ShadowMode::Paper => {
                 if options.work {
                     let words = self.paper.read_work(context)?;
-                    let of = |k: usize| Distribution::of(words.iter().map(|p| p[k]));
+                    let of = |k| Distribution::of_column(&words, k);
                     stats.work = Some(WorkCounters {
-                        mode,
-                        flip_surfaces: stats.flip_surfaces,
-                        gamma_per_pixel: of(1),
-                        tile_pairs: None,
-                        tested_per_pixel: None,
-                        crossings_per_pixel: None,
-                        overflowed_pixels: None,
                         fragments_per_pixel: Some(of(0)),
-                        resolve_list: None,
+                        ..WorkCounters::common(mode, stats.flip_surfaces, of(1))
                     });
                 }
             }
@@ -444,17 +437,13 @@ impl Renderer {
                 stats.pixel_overflow = c.overflowed;
                 stats.inconsistent_walks = c.negative;
                 if let Some(pp) = &c.per_pixel {
-                    let of = |k: usize| Distribution::of(pp.iter().map(|p| p[k]));
+                    let of = |k| Distribution::of_column(pp, k);
                     stats.work = Some(WorkCounters {
-                        mode,
-                        flip_surfaces: stats.flip_surfaces,
-                        gamma_per_pixel: of(2),
                         tile_pairs: Some(u64::from(c.pairs)),
                         tested_per_pixel: Some(of(0)),
                         crossings_per_pixel: Some(of(1)),
                         overflowed_pixels: Some(c.overflowed),
-                        fragments_per_pixel: None,
-                        resolve_list: None,
+                        ..WorkCounters::common(mode, stats.flip_surfaces, of(2))
                     });
                 }
             }
@@ -469,17 +458,11 @@ impl Renderer {
                 }
                 if options.work {
                     let words = self.exact.read_work(context)?;
-                    let of = |k: usize| Distribution::of(words.iter().map(|p| p[k]));
+                    let of = |k| Distribution::of_column(&words, k);
                     stats.work = Some(WorkCounters {
-                        mode,
-                        flip_surfaces: stats.flip_surfaces,
-                        gamma_per_pixel: of(2),
-                        tile_pairs: None,
-                        tested_per_pixel: None,
-                        crossings_per_pixel: None,
-                        overflowed_pixels: None,
                         fragments_per_pixel: Some(of(0)),
                         resolve_list: Some(of(1)),
+                        ..WorkCounters::common(mode, stats.flip_surfaces, of(2))
                     });
                 }
             }

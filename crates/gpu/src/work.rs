@@ -35,6 +35,13 @@ impl Distribution {
     }
 }
 
+impl Distribution {
+    /// The distribution of column `k` of per-pixel rows of counters.
+    pub(crate) fn of_column<const N: usize>(rows: &[[u32; N]], k: usize) -> Distribution {
+        Distribution::of(rows.iter().map(|row| row[k]))
+    }
+}
+
 /// The work of one frame. Per-pixel figures are sums over the frame's lights.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorkCounters {
@@ -56,6 +63,27 @@ pub struct WorkCounters {
     pub fragments_per_pixel: Option<Distribution>,
     /// Exact mode: crossing-list lengths the resolve sorted per pixel.
     pub resolve_list: Option<Distribution>,
+}
+
+impl WorkCounters {
+    /// The figures every mode has; the mode's own are set by the caller.
+    pub(crate) fn common(
+        mode: ShadowMode,
+        flip_surfaces: usize,
+        gamma_per_pixel: Distribution,
+    ) -> WorkCounters {
+        WorkCounters {
+            mode,
+            flip_surfaces,
+            gamma_per_pixel,
+            tile_pairs: None,
+            tested_per_pixel: None,
+            crossings_per_pixel: None,
+            overflowed_pixels: None,
+            fragments_per_pixel: None,
+            resolve_list: None,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -124,8 +124,13 @@ pub struct BenchReport {
     /// Pixel-light walks with more crossings than the per-pixel cap (exact: 64 in the
     /// resolve; compute: 64 kept), over the measured frames.
     pub pixel_overflow: u64,
-    /// Pixel-light walks whose shadow count went below 0, over the measured frames.
+    /// Pixel-light walks whose shadow count went below 0, over the measured frames (compute
+    /// mode: except those of `raster_edge_walks`).
     pub inconsistent_walks: u64,
+    /// Compute mode: pixel-light walks whose count went below 0 at the shadow plane of a caster
+    /// edge the ray passes within 1/16 pixel of, where the depth pre-pass's coverage decided
+    /// whether it hits the caster; over the measured frames (0 in the other modes).
+    pub raster_edge_walks: u64,
     /// Hardware-independent work of the first frame (rendered once more with the counters
     /// on, after the timed frames).
     pub work: WorkReport,
@@ -258,7 +263,7 @@ pub fn bench_scene(
     let mut planes = 0;
     let mut triangles = 0;
     let mut passes: Vec<PassReport> = Vec::new();
-    let (mut pixel_overflow, mut inconsistent_walks) = (0u64, 0u64);
+    let (mut pixel_overflow, mut inconsistent_walks, mut raster_edge_walks) = (0u64, 0u64, 0u64);
     for i in 0..frames + 2 {
         let t = start + f64::from(i) * dt;
         let frame = scene.frame(t);
@@ -273,6 +278,7 @@ pub fn bench_scene(
         planes = stats.shadow_planes;
         pixel_overflow += u64::from(stats.pixel_overflow);
         inconsistent_walks += u64::from(stats.inconsistent_walks);
+        raster_edge_walks += u64::from(stats.raster_edge_walks);
         for p in &stats.pass_times {
             match passes.iter_mut().find(|q| q.label == p.label) {
                 Some(q) => q.ms += p.ms,
@@ -359,6 +365,7 @@ pub fn bench_scene(
         passes,
         pixel_overflow,
         inconsistent_walks,
+        raster_edge_walks,
         work,
     })
 }
@@ -421,8 +428,8 @@ fn print_table(r: &BenchReport) {
         );
     }
     println!(
-        "  walks: {} overflowed, {} inconsistent (over the measured frames)",
-        r.pixel_overflow, r.inconsistent_walks
+        "  walks: {} overflowed, {} inconsistent, {} at raster edges (over the measured frames)",
+        r.pixel_overflow, r.inconsistent_walks, r.raster_edge_walks
     );
 }
 

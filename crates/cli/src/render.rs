@@ -391,7 +391,7 @@ impl FrameRenderer {
                     eprintln!(
                         "gpu ({}), {} mode: {:.1} ms for the frame ({:.1} ms before it to open \
                          the device and create the pipelines), {} shadow planes, {}x{}, {} \
-                         inconsistent walks",
+                         inconsistent walks, {} at raster edges",
                         context.adapter_description(),
                         options.shadow_mode.name(),
                         t0.elapsed().as_secs_f64() * 1e3,
@@ -399,7 +399,8 @@ impl FrameRenderer {
                         stats.shadow_planes,
                         w,
                         h,
-                        stats.inconsistent_walks
+                        stats.inconsistent_walks,
+                        stats.raster_edge_walks
                     );
                     for s in &stats.stages {
                         eprintln!(

@@ -34,8 +34,10 @@
 //! crosses a quad or a cap triangle, entering shadow (the ray runs against the plane normal) or
 //! leaving it. Evaluated in f64 relative to S with signed-volume (Plücker) edge tests; the test
 //! on the ray line S → A is one expression shared, with opposite signs, by the two planes that
-//! meet there, so a ray through a silhouette vertex's line is counted on exactly one of them
-//! (watertight), except when it lies exactly on that line.
+//! meet there, so the two decide a ray beside the line consistently (watertight). A ray
+//! exactly on an edge line is decided by [`edge_side`], the same for every surface that shares
+//! the line, as if the ray were turned by an infinitesimal that is the same for every line; the
+//! count it gives is the count of a ray beside the line.
 
 use glam::{DVec3, Vec3, Vec4};
 
@@ -197,6 +199,34 @@ fn triple(p: DVec3, q: DVec3, r: DVec3) -> f64 {
     p.cross(q).dot(r)
 }
 
+/// [`edge_side`] for a product `p` computed in another form than e·d, with the line's vector
+/// built only for a tie.
+#[inline]
+fn side_or_tie(p: f64, line: impl FnOnce() -> DVec3) -> f64 {
+    if p != 0.0 { p } else { edge_side(line(), 0.0) }
+}
+
+/// The side of an edge line on which the ray passes: `p`, the Plücker product e·d of the
+/// line's vector `e` with the ray direction, where it is not 0; where it is (the ray meets the
+/// line), the sign of e's first non-zero coordinate (x, then y, then z). That is the sign of
+/// e·(d + ε δ) for δ = (1, ε, ε²) and ε → 0⁺: the same infinitesimal turn of the ray for
+/// every line, so the surfaces that share a line (holding e or −e) decide a ray on it as they
+/// decide a ray just beside it, and their count stays exact: planes crossed from the same side
+/// count it once, planes that fold back (crossed from opposite sides) twice or not at all. 0
+/// only for e = 0 (a line through the ray's origin). docs/math.md §5b.
+#[inline]
+pub fn edge_side(e: DVec3, p: f64) -> f64 {
+    if p != 0.0 {
+        p
+    } else if e.x != 0.0 {
+        e.x.signum()
+    } else if e.y != 0.0 {
+        e.y.signum()
+    } else {
+        e.z.signum() * f64::from(u8::from(e.z != 0.0))
+    }
+}
+
 /// The crossing (t, entering) of the ray with one plane's quad, if any.
 ///
 /// With S at the origin, u = A − S, v = B − S, n = u × v, o = O − S and m = o × D (the ray's
@@ -236,13 +266,13 @@ pub fn crossing(plane: &ShadowPlane, origin: DVec3, direction: DVec3) -> Option<
     }
     let m = o.cross(d);
     // σ·(u·m) is β|n·D|. The neighbouring plane that ends at A evaluates the same expression
-    // negated as its α term; one of the two tests is strict, so a ray through the line S → A
-    // is counted on exactly one of them.
+    // negated as its α term; a ray on the line S → A is decided by edge_side with the line's
+    // vector (the prepared form's, CameraFlip::from_plane), so both planes decide it alike.
     let sigma = nd.signum();
-    let beta = sigma * u.dot(m);
-    let alpha = sigma * -(v.dot(m));
-    let far = sigma * (d.dot(n) + (v - u).dot(m));
-    if !(beta > 0.0 && alpha >= 0.0 && far <= 0.0) {
+    let beta = sigma * side_or_tie(u.dot(m), || u.cross(o));
+    let alpha = sigma * side_or_tie(-(v.dot(m)), || -v.cross(o));
+    let far = sigma * side_or_tie(d.dot(n) + (v - u).dot(m), || n + (v - u).cross(o));
+    if !(beta > 0.0 && alpha > 0.0 && far < 0.0) {
         return None;
     }
     let t = -n.dot(o) / nd;
@@ -253,8 +283,8 @@ pub fn crossing(plane: &ShadowPlane, origin: DVec3, direction: DVec3) -> Option<
 /// (p0, p1, p2) (counter-clockwise about its normal), or `None`; along_normal is true when the
 /// ray runs along the triangle's normal. Uses the same Plücker edge tests as [`crossing`],
 /// relative to `light`, so the edge A → B of a front-cap triangle and of its shadow plane are
-/// the same expression. A ray exactly on an edge line may be counted by both triangles that
-/// share it (a measure-zero event for generic rays).
+/// the same expression; a ray exactly on an edge line is decided by [`edge_side`] as the
+/// other surfaces on that line decide it.
 pub fn triangle_crossing(
     light: DVec3,
     tri: [DVec3; 3],
@@ -266,7 +296,11 @@ pub fn triangle_crossing(
     let d = direction;
     let m = o.cross(d);
     // Plücker product with the directed line p → q: (left-ness of the crossing point)·(N·D).
-    let edge = |p: DVec3, q: DVec3| d.dot(p.cross(q)) + (q - p).dot(m);
+    let edge = |p: DVec3, q: DVec3| {
+        side_or_tie(d.dot(p.cross(q)) + (q - p).dot(m), || {
+            p.cross(q) + (q - p).cross(o)
+        })
+    };
     let n = (p1 - p0).cross(p2 - p0);
     let nd = n.dot(d);
     if nd == 0.0 || !nd.is_finite() {
@@ -274,7 +308,7 @@ pub fn triangle_crossing(
     }
     let sigma = nd.signum();
     let inside =
-        sigma * edge(p0, p1) >= 0.0 && sigma * edge(p1, p2) >= 0.0 && sigma * edge(p2, p0) >= 0.0;
+        sigma * edge(p0, p1) > 0.0 && sigma * edge(p1, p2) > 0.0 && sigma * edge(p2, p0) > 0.0;
     if !inside {
         return None;
     }
@@ -305,18 +339,20 @@ pub fn direction_in_cone(light: DVec3, tri: [DVec3; 3], direction: DVec3) -> boo
 /// A flip surface (a shadow plane's quad, or a light-facing cap triangle) prepared for rays
 /// from one origin O (the camera): the signed-volume edge predicates of [`crossing`] and
 /// [`triangle_crossing`] are linear in the ray direction d once O is fixed
-/// (u·((O − S) × d) = d·(u × (O − S)), …), so each costs one dot product. Two surfaces sharing
-/// an edge line evaluate the same vector, negated, so the test stays watertight: a ray through
-/// the line S → A shared by two neighbouring planes is counted on exactly one of them. The
-/// analytic CPU renderer tests its pixels with it in f64, and the GPU's compute mode with its
-/// vectors rounded to f32 (rounding is symmetric, so shared edges stay exactly negated).
+/// (u·((O − S) × d) = d·(u × (O − S)), …), so each costs one dot product. Every surface on an
+/// edge line holds the same vector for it, or that vector negated (a shadow plane's line A → B
+/// is the cap triangle's edge A → B, computed by the same expression), and a ray on the line is
+/// decided by [`edge_side`], so the test stays watertight (module doc). The analytic CPU
+/// renderer tests its pixels with it in f64, and the GPU's compute mode with its vectors
+/// rounded to f32 (rounding is symmetric, so shared lines stay exactly negated).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraFlip {
     /// Normal n (unnormalised; lit side for quads, front side for triangles).
     n: DVec3,
     /// n·(S − O) for quads, n·(P0 − O) for triangles: x = this / (n·d).
     n_dot: f64,
-    /// Edge vectors e_k: edge k's predicate is e_k·d.
+    /// Edge line vectors e_k: edge k's predicate is e_k·d (for a quad, k = 2 is the line
+    /// A → B: (A − O) × (B − O)).
     e: [DVec3; 3],
     /// A quad (predicates on the lines S→A, B→S, A→B) or a triangle (its three edges).
     quad: bool,
@@ -327,9 +363,8 @@ impl CameraFlip {
     ///
     /// For a directional light (t), the limits of the point light's vectors scaled by w → 0
     /// (crate::light), relative to O: n = t × (B − A), e₀ = (A − O) × t (the line A + λt),
-    /// e₁ = t × (B − O) (the line B + λt, run toward B), and e₂ = (A − O) × (B − O) − n, so
-    /// that n·d + e₂·d is the edge line's Plücker product with the ray, as for a point light;
-    /// x = n·(A − O) / (n·d).
+    /// e₁ = t × (B − O) (the line B + λt, run toward B), and e₂ = (A − O) × (B − O) (the line
+    /// A → B, as for a point light); x = n·(A − O) / (n·d).
     pub fn from_plane(plane: &ShadowPlane, o: DVec3) -> CameraFlip {
         let s = match plane.light {
             LightSource::Point(s) => s,
@@ -339,7 +374,7 @@ impl CameraFlip {
                 return CameraFlip {
                     n,
                     n_dot: n.dot(ao),
-                    e: [ao.cross(t), t.cross(bo), ao.cross(bo) - n],
+                    e: [ao.cross(t), t.cross(bo), ao.cross(bo)],
                     quad: true,
                 };
             }
@@ -349,7 +384,8 @@ impl CameraFlip {
         CameraFlip {
             n,
             n_dot: -n.dot(oo),
-            e: [u.cross(oo), -v.cross(oo), (v - u).cross(oo)],
+            // The line A → B as the cap triangle's edge (from_triangle) writes it.
+            e: [u.cross(oo), -v.cross(oo), u.cross(v) + (v - u).cross(oo)],
             quad: true,
         }
     }
@@ -388,16 +424,15 @@ impl CameraFlip {
     }
 
     /// The edge predicates of `crossing` and `triangle_crossing` for the direction `d`, with
-    /// nd = n·d ≠ 0 and the crossing direction's sign σ.
+    /// nd = n·d ≠ 0 and the crossing direction's sign σ: inside the quad's wedge and beyond
+    /// its line A → B, or inside the triangle's three edges. A ray on a line is decided by
+    /// [`edge_side`].
     #[inline]
     fn inside(&self, d: DVec3, nd: f64) -> bool {
         let sigma = nd.signum();
-        let (a, b) = (sigma * self.e[0].dot(d), sigma * self.e[1].dot(d));
-        if self.quad {
-            a > 0.0 && b >= 0.0 && sigma * (nd + self.e[2].dot(d)) <= 0.0
-        } else {
-            a >= 0.0 && b >= 0.0 && sigma * self.e[2].dot(d) >= 0.0
-        }
+        let side = |k: usize| sigma * edge_side(self.e[k], self.e[k].dot(d));
+        let far = side(2);
+        side(0) > 0.0 && side(1) > 0.0 && if self.quad { far < 0.0 } else { far > 0.0 }
     }
 
     /// The normal n (unnormalised) and the offset n_dot of the crossing distance

@@ -73,8 +73,11 @@ pub(crate) struct ComputeCounters {
     pub dropped: u32,
     /// Pixel-light walks with more crossings than the 64 kept.
     pub overflowed: u32,
-    /// Pixel-light walks whose count went below 0.
+    /// Pixel-light walks whose count went below 0, the arithmetic to blame.
     pub negative: u32,
+    /// Pixel-light walks whose count went below 0 at the shadow plane of a caster edge that
+    /// the ray grazes (the raster's coverage decided the visible point).
+    pub raster_edge: u32,
     /// Per pixel (row-major): surfaces tested, crossings in front of P, Γ evaluations.
     pub per_pixel: Option<Vec<[u32; 3]>>,
 }
@@ -344,6 +347,7 @@ impl ComputePass {
             dropped: v[1],
             overflowed: v[2],
             negative: v[3],
+            raster_edge: v[4],
             per_pixel,
         };
         if counters.dropped > 0 {

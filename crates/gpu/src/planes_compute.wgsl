@@ -27,13 +27,29 @@
 // Lit intervals of a walk: at most one per two crossings, plus one.
 const MAX_LIT: u32 = MAX_CROSSINGS / 2u + 1u;
 // Header of `work`: [0] tile–surface pairs, [1] pairs dropped (list capacity), [2] pixel-light
-// walks with more than MAX_CROSSINGS crossings, [3] walks whose count went below 0.
+// walks with more than MAX_CROSSINGS crossings, [3] walks whose count went below 0 where the
+// arithmetic is to blame (inconsistent), [4] walks whose count went below 0 at the shadow
+// plane of a caster edge that the ray passes within RASTER_EDGE of (the raster's coverage of
+// the caster decided the visible point, see cs_shade).
 // The walk's count point stands this fraction of |OP| in front of P (crates/cpu analytic's
 // count point, scaled to f32: P's distance and the crossings carry ~1e-7 relative rounding,
 // and grazing incidence multiplies it). Measured on complex at 256 × 192 against the CPU
 // renderer: 1e-5 dropped a real crossing just in front of one pixel's P (relative RMSE 2.1e-3,
 // 76% of it that pixel), 2e-6 gives 1.0e-3, as the exact mode.
 const COUNT_BACKOFF: f32 = 2.0e-6;
+// Crossings whose distances agree to this fraction are taken as simultaneous where their order
+// matters: a walk that would go below 0 at a leaving crossing takes an entering one within it
+// first. The two crossings of planes that fold back at a shared line are at the same point to
+// within the f32 rounding of x = n_dot/(n·d) (about 10⁻⁷ relative each, more at grazing
+// incidence), and in exact arithmetic the count cannot go below 0, so only an order that
+// rounding swapped is changed. valley-fog at 1280 × 720 has such a pair at equal f32 distances.
+// docs/math.md §5b.
+const TIE: f32 = 1.0e-5;
+// A ray that passes this close (pixels) to a shadow plane's caster edge A → B, as seen from the
+// camera, is one whose hit or miss of the caster the rasterizer decides: Vulkan and WebGPU
+// guarantee 4 bits of sub-pixel precision (1/16 pixel), and the depth pre-pass's coverage
+// there need not be the exact geometry's.
+const RASTER_EDGE: f32 = 0.0625;
 
 // Rust twin: `ComputeParams` in planes_compute.rs.
 struct ComputeParams {
@@ -427,28 +443,70 @@ fn cs_scan(@builtin(local_invocation_index) lid: u32) {
 
 // ---- per pixel ------------------------------------------------------------------------------
 
+// geometry::shadow::edge_side in f32: the Plücker product p = e·d of an edge line with the ray,
+// or where it is 0 (the ray meets the line) the sign of e's first non-zero coordinate, so that
+// every surface on the line (holding e or −e, exactly: rounding is symmetric) decides the ray
+// as it decides one turned by the same infinitesimal.
+fn edge_side(e: vec3<f32>, d: vec3<f32>) -> f32 {
+    let p = dot(e, d);
+    if p != 0.0 {
+        return p;
+    }
+    if e.x != 0.0 {
+        return sign(e.x);
+    }
+    if e.y != 0.0 {
+        return sign(e.y);
+    }
+    return sign(e.z);
+}
+
 // The signed crossing distance of the ray O + x·d with surface `s`: +x where it enters shadow
 // (walking away from the camera), −x where it leaves, 0 for none (x > 0 for a crossing).
-// geometry::shadow::CameraFlip::crossing in f32.
+// geometry::shadow::CameraFlip::crossing in f32: inside a quad's wedge and beyond its line
+// A → B (e2), or inside a triangle's three edges.
 fn crossing(s: SurfaceTest, d: vec3<f32>) -> f32 {
     let nd = dot(s.n.xyz, d);
     if nd == 0.0 {
         return 0.0;
     }
     let sigma = sign(nd);
-    let a = sigma * dot(s.e0.xyz, d);
-    let b = sigma * dot(s.e1.xyz, d);
-    var inside: bool;
-    if s.e0.w > 0.5 {
-        inside = a > 0.0 && b >= 0.0 && sigma * (nd + dot(s.e2.xyz, d)) <= 0.0;
-    } else {
-        inside = a >= 0.0 && b >= 0.0 && sigma * dot(s.e2.xyz, d) >= 0.0;
-    }
+    let a = sigma * edge_side(s.e0.xyz, d);
+    let b = sigma * edge_side(s.e1.xyz, d);
+    let c = sigma * edge_side(s.e2.xyz, d);
+    let quad = s.e0.w > 0.5;
+    let inside = a > 0.0 && b > 0.0 && select(c > 0.0, (c < 0.0), quad);
     let x = s.n.w / nd;
     if !inside || !(x > 0.0) || x > 3.0e38 {
         return 0.0;
     }
     return select(x, -x, nd > 0.0);
+}
+
+// Why a walk went below 0 at the leaving crossing `x` (signed) of its ray `d`: 1 where a
+// surface of the tile list `range` that gives that crossing is a shadow plane whose caster edge
+// A → B the ray passes within RASTER_EDGE pixels of (seen from O; the line's vector e2 is
+// (A − O) × (B − O), so |e2·d| / |e2| is the sine of the angle between the ray and the plane
+// through O and the edge). Such a ray grazes its caster: where the exact geometry has it enter
+// the caster through its light-facing side (into the shadow volume, whose front cap is the drawn
+// caster itself and no flip surface) and leave through the plane, the depth pre-pass may have
+// found no hit on it, so the walk sees the leaving without the entering; clamping the count at
+// 0 is then the raster's answer (the ray missed the caster). 2 otherwise: the crossings and the
+// camera's count disagree. Runs only for walks that went below 0.
+fn below_zero_cause(range: vec2<u32>, d: vec3<f32>, x: f32) -> u32 {
+    let pixel_angle = 2.0 * params.clip.w / frame.forward.w;
+    for (var k = range.x; k < range.y; k++) {
+        let i = entries[k];
+        let e = surfaces[i].e;
+        // The same crossing (to rounding: this call site may be compiled apart from the
+        // walk's) of a shadow plane's quad, near its edge.
+        let c = crossing(SurfaceTest(surfaces[i].n, e[0], e[1], e[2]), d);
+        if c * x > 0.0 && abs(c - x) <= 1.0e-6 * abs(x) && e[0].w > 0.5
+            && abs(dot(e[2].xyz, d)) <= RASTER_EDGE * pixel_angle * length(e[2].xyz) {
+            return 1u;
+        }
+    }
+    return 2u;
 }
 
 @compute @workgroup_size(TILE, TILE)
@@ -505,11 +563,12 @@ fn cs_shade(
             if found > MAX_CROSSINGS {
                 atomicAdd(&work[2], 1u);
             }
-            // Insertion sort by distance.
+            // Insertion sort by distance, entering before leaving at equal distances.
             for (var i = 1u; i < n; i++) {
                 let v = xs[i];
                 var j = i;
-                while j > 0u && abs(xs[j - 1u]) > abs(v) {
+                while j > 0u && (abs(xs[j - 1u]) > abs(v)
+                    || (abs(xs[j - 1u]) == abs(v) && xs[j - 1u] < 0.0 && v > 0.0)) {
                     xs[j] = xs[j - 1u];
                     j--;
                 }
@@ -522,13 +581,29 @@ fn cs_shade(
             var lit = 0u;
             var count = i32(light.shadow.x);
             var start = 0.0;
-            var negative = false;
+            var x = 0.0;
+            // 0: none; 1: the count went below 0 at the plane of a caster edge the ray grazes;
+            // 2: elsewhere (inconsistent).
+            var negative = 0u;
             for (var k = 0u; k < n; k++) {
-                let x = abs(xs[k]);
+                if count == 0 && xs[k] < 0.0 {
+                    // Going below 0: an entering crossing within TIE is taken first.
+                    let reach = abs(xs[k]) * (1.0 + TIE);
+                    for (var j = k + 1u; j < n && abs(xs[j]) <= reach; j++) {
+                        if xs[j] > 0.0 {
+                            let leave = xs[k];
+                            xs[k] = xs[j];
+                            xs[j] = leave;
+                            break;
+                        }
+                    }
+                }
+                // Non-decreasing where TIE reordered.
+                x = max(x, abs(xs[k]));
                 let before = count;
                 count += select(-1, 1, xs[k] > 0.0);
                 if count < 0 {
-                    negative = true;
+                    negative = max(negative, below_zero_cause(range, s.dir, xs[k]));
                     count = 0;
                 }
                 if before == 0 && count > 0 && lit < MAX_LIT {
@@ -552,8 +627,10 @@ fn cs_shade(
                 total += inscatter_between(pieces, lit_a[j], lit_b[j], o, s.dir, light, true);
             }
             gammas += lit;
-            if negative {
+            if negative == 2u {
                 atomicAdd(&work[3], 1u);
+            } else if negative == 1u {
+                atomicAdd(&work[4], 1u);
             }
             if count == 0 && !s.background {
                 total += surface_light(light, s);

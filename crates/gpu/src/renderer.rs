@@ -183,8 +183,14 @@ pub struct FrameStats {
     pub list_overflow: u32,
     /// Pixels with more crossings than the resolve holds (64).
     pub pixel_overflow: u32,
-    /// Pixel walks whose count went negative (crossings and stencil disagreeing at P).
+    /// Pixel walks whose count went negative (exact mode: crossings and stencil disagreeing at
+    /// P; compute mode: crossings and the camera's count disagreeing, except at raster edges).
     pub inconsistent_walks: u32,
+    /// Compute mode: pixel walks whose count went negative at the shadow plane of a caster edge
+    /// that the ray passes within 1/16 pixel of, where the depth pre-pass's coverage, not the
+    /// exact geometry, decided whether the ray hits the caster (the count is clamped at 0,
+    /// which is the raster's answer).
+    pub raster_edge_walks: u32,
     /// Wall-clock time of the whole frame, CPU stages to GPU completion, milliseconds.
     pub frame_ms: f64,
     /// Compute mode: (tile, flip surface) pairs the binning listed.
@@ -436,6 +442,7 @@ impl Renderer {
                 stats.list_overflow = c.dropped;
                 stats.pixel_overflow = c.overflowed;
                 stats.inconsistent_walks = c.negative;
+                stats.raster_edge_walks = c.raster_edge;
                 if let Some(pp) = &c.per_pixel {
                     let of = |k| Distribution::of_column(pp, k);
                     stats.work = Some(WorkCounters {

@@ -211,9 +211,10 @@ fn side_or_tie(p: f64, line: impl FnOnce() -> DVec3) -> f64 {
 /// line), the sign of e's first non-zero coordinate (x, then y, then z). That is the sign of
 /// e·(d + ε δ) for δ = (1, ε, ε²) and ε → 0⁺: the same infinitesimal turn of the ray for
 /// every line, so the surfaces that share a line (holding e or −e) decide a ray on it as they
-/// decide a ray just beside it, and their count stays exact: planes crossed from the same side
-/// count it once, planes that fold back (crossed from opposite sides) twice or not at all. 0
-/// only for e = 0 (a line through the ray's origin). docs/math.md §5b.
+/// decide a ray just beside it: on the line's own test, two planes crossed from the same side
+/// give opposite answers (one of them counts the ray), two crossed from opposite sides (they
+/// fold back) the same answer. 0 only for e = 0 (a line through the ray's origin).
+/// docs/math.md §5b.
 #[inline]
 pub fn edge_side(e: DVec3, p: f64) -> f64 {
     if p != 0.0 {

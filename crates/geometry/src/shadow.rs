@@ -223,8 +223,10 @@ pub fn edge_side(e: DVec3, p: f64) -> f64 {
         e.x.signum()
     } else if e.y != 0.0 {
         e.y.signum()
+    } else if e.z != 0.0 {
+        e.z.signum()
     } else {
-        e.z.signum() * f64::from(u8::from(e.z != 0.0))
+        0.0
     }
 }
 

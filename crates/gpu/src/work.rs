@@ -33,9 +33,7 @@ impl Distribution {
             max: v[n - 1],
         }
     }
-}
 
-impl Distribution {
     /// The distribution of column `k` of per-pixel rows of counters.
     pub(crate) fn of_column<const N: usize>(rows: &[[u32; N]], k: usize) -> Distribution {
         Distribution::of(rows.iter().map(|row| row[k]))

@@ -149,7 +149,7 @@ fn analyse(args: &Args) -> anyhow::Result<Report> {
                 let mut planes = Vec::new();
                 shadow_planes(&caster, &s, 0, &mut planes);
                 report.silhouette_edges = Some(s.edges.len());
-                report.loops = Some(s.loops.len());
+                report.loops = Some(s.loops().len());
                 report.open_loops = Some(s.open_loops());
                 report.shadow_planes = Some(planes.len());
             }

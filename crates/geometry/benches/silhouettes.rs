@@ -2,7 +2,7 @@
 //! casters: the Stanford bunny (3 674 triangles), three UV spheres 128 × 64 (16 128 each),
 //! three tori 128 × 64 (16 384 each) and 23 pens with 64 sides (256 each): 107 098 triangles
 //! in 30 casters. Each iteration computes every caster's silhouette (light-facing test, edge
-//! classification, loop linking) and its shadow planes, for a light that changes every
+//! classification; loops are linked only when asked) and its shadow planes, for a light that changes every
 //! iteration (so nothing is cached), on one thread.
 //!
 //! Run: `cargo bench -p crepuscular-geometry --bench silhouettes`.
@@ -76,7 +76,7 @@ fn bench(c: &mut Criterion) {
     let mut loops = 0;
     for (id, (caster, s)) in casters.iter().zip(silhouettes.iter_mut()).enumerate() {
         caster.silhouette_into(light, s);
-        loops += s.loops.len();
+        loops += s.loops().len();
         shadow_planes(caster, s, id as u32, &mut planes);
     }
     println!(

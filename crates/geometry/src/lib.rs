@@ -24,8 +24,9 @@
 //!
 //! Shadows:
 //! * [`Caster`] ([`silhouette`]): a validated mesh placed in the world; [`Caster::silhouette`]
-//!   for a light gives the light-facing triangles, the oriented silhouette edges and their
-//!   loops; [`SilhouetteCache`] recomputes only for moved casters or a moved light.
+//!   for a light gives the light-facing triangles and the oriented silhouette edges (linked
+//!   into loops on request), deciding clusters of triangles at a time where the light is far
+//!   from their planes; [`SilhouetteCache`] recomputes only for moved casters or a moved light.
 //! * [`shadow`]: [`shadow_planes`] ([`ShadowPlane`]: edge A → B, light, normal toward the lit
 //!   side), [`shadow_caps`], [`order_key`] (the paper's order), and the exact crossing of a
 //!   ray with a plane or a cap triangle, also prepared for rays from the camera

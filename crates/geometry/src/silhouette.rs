@@ -44,6 +44,20 @@
 //! the caller names it) and recomputes it only when
 //! the caster's [`Caster::version`] changed (it moved or was rebuilt) or the light moved (any
 //! change of its position's bits), as in the paper's §5.1 step 1.
+//!
+//! **Clusters.** A caster of at least [`CLUSTER_MIN_TRIANGLES`] triangles is cut, once, into
+//! clusters of edge-connected triangles whose normals lie within 14° of the first one's (at
+//! most [`CLUSTER_MAX_TRIANGLES`] each). Per cluster it keeps, in world space, a centre c, the
+//! mean unit normal a, the spread Δ = max |n̂ − a| and the range [g₋, g₊] of n̂·c − d̂ over its
+//! triangles (n̂·X = d̂ their unit planes). For every triangle of the cluster the signed distance
+//! of S from its plane is n̂·S − d̂ = a·(S − c) + (n̂ − a)·(S − c) + (n̂·c − d̂), so it lies in
+//! [a·(S − c) − Δ|S − c| + g₋, a·(S − c) + Δ|S − c| + g₊]. Where that interval is clear of 0 by
+//! 10⁻⁹ (|S| + |c| + the cluster's radius), far above the f64 rounding of both forms, every
+//! triangle of the cluster takes the per-triangle test's answer without being tested, and no edge
+//! inside the cluster is a silhouette edge. Only the clusters near the terminator are tested
+//! triangle by triangle, and only their inner edges and the edges between two clusters not
+//! decided alike are classified. The facing flags and the set of silhouette edges are exactly those of the
+//! per-triangle test; the edges come out cluster by cluster.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -70,17 +84,137 @@ pub struct Caster {
     world_from_object: Mat4,
     flipped: bool,
     /// Per triangle, (n, n·a) of the world plane in f64, n = (b − a) × (c − a) in object
-    /// winding (negated when `flipped`, so that `n·S > d` always means "faces S").
+    /// winding (negated when `flipped`, so that `n·S > d` always means "faces S"), in the
+    /// order of `cluster_triangles` (each cluster's planes contiguous): triangle t's is
+    /// `planes[slot[t]]`.
     planes: Vec<[f64; 4]>,
+    /// Per triangle, its place in `cluster_triangles` and `planes`.
+    slot: Vec<u32>,
     /// Per edge, its two triangles (second `NO_TWIN` for a boundary edge); the first
     /// `manifold_edges` entries are the edges with two triangles, then the boundary edges.
     edge_triangles: Vec<[u32; 2]>,
     manifold_edges: usize,
     /// Per edge, its vertices a → b as the first triangle runs it in object winding.
     edge_vertices: Vec<[u32; 2]>,
+    /// The triangle clusters (module doc); the manifold edges are ordered by them: each
+    /// cluster's inner edges in its `edges` range, then the edges between two clusters
+    /// (`pairs`).
+    clusters: Vec<Cluster>,
+    /// The triangles of every cluster, cluster by cluster.
+    cluster_triangles: Vec<u32>,
+    /// Per cluster, its world-space bound (recomputed when the caster moves).
+    cluster_bounds: Vec<ClusterBound>,
+    /// The edges between clusters, after every cluster's inner edges, grouped by the two
+    /// clusters they join.
+    pairs: Vec<ClusterPair>,
     closed: bool,
     boundary_edges: usize,
     version: u64,
+}
+
+/// Casters with fewer triangles are tested triangle by triangle (one cluster, never skipped).
+pub const CLUSTER_MIN_TRIANGLES: usize = 256;
+/// The most triangles of one cluster.
+pub const CLUSTER_MAX_TRIANGLES: usize = 64;
+/// A triangle joins a cluster when its unit normal's dot product with the cluster's first
+/// triangle's is at least this (cos 14°). On complex (110 k triangles, light at t = 0) this
+/// leaves 17 k triangles and 34 k edges to test, of 110 k and 165 k, in 9 704 clusters; cos 18°
+/// left 22 k and 42 k (7 694 clusters), cos 25° 42 k and 72 k (4 643).
+const CLUSTER_COS: f64 = 0.97;
+
+/// Triangles whose light-facing test is decided together (module doc).
+#[derive(Clone, Debug)]
+struct Cluster {
+    /// Its triangles: `cluster_triangles[triangles[0]..triangles[1]]`.
+    triangles: [u32; 2],
+    /// Its inner manifold edges (both triangles in the cluster), a range of the edge table.
+    edges: [u32; 2],
+}
+
+/// The edges between two clusters, a range of the edge table.
+#[derive(Clone, Copy, Debug)]
+struct ClusterPair {
+    clusters: [u32; 2],
+    edges: [u32; 2],
+}
+
+/// A cluster's world-space bound on the signed distances of a light from its triangles'
+/// planes (module doc).
+#[derive(Clone, Copy, Debug)]
+struct ClusterBound {
+    centre: DVec3,
+    /// The mean unit normal a.
+    axis: DVec3,
+    /// Δ = max |n̂ − a|; infinite for a cluster that is never decided as a whole.
+    spread: f64,
+    /// The least and largest n̂·c − d̂.
+    offset: [f64; 2],
+    /// The radius about c of a ball holding the cluster's triangles; infinite for a cluster
+    /// that is never decided as a whole.
+    radius: f64,
+    /// |c| plus the radius: the scale of the rounding margins.
+    scale: f64,
+}
+
+impl ClusterBound {
+    const NEVER: ClusterBound = ClusterBound {
+        centre: DVec3::ZERO,
+        axis: DVec3::ZERO,
+        spread: f64::INFINITY,
+        offset: [0.0; 2],
+        radius: f64::INFINITY,
+        scale: 0.0,
+    };
+
+    /// Whether the segment `x + s·d`, s ∈ [0, `s_max`] (∞ for a ray), may meet the cluster's
+    /// ball: false only where it misses it by 10⁻⁹ of the magnitudes involved, far above
+    /// rounding, so that no triangle of the cluster can cross it.
+    #[inline]
+    fn may_meet(&self, x: DVec3, d: DVec3, s_max: f64) -> bool {
+        let dd = d.length_squared();
+        let s = if dd > 0.0 {
+            ((self.centre - x).dot(d) / dd).clamp(0.0, s_max)
+        } else {
+            0.0
+        };
+        let step = s * d;
+        let gap = (x + step - self.centre).length();
+        let reach = self.radius + 1e-9 * (x.length() + step.length() + self.scale);
+        gap.partial_cmp(&reach) != Some(std::cmp::Ordering::Greater)
+    }
+
+    /// `Some(facing)` when every triangle of the cluster gives the per-triangle test's answer
+    /// `facing` for `light`, beyond rounding; `None` when they must be tested one by one (also
+    /// for non-finite input, where every comparison is false).
+    #[inline]
+    fn decide(&self, light: LightSource) -> Option<bool> {
+        let (base, reach, margin) = match light {
+            LightSource::Point(s) => {
+                let v = s - self.centre;
+                (
+                    self.axis.dot(v),
+                    self.spread * v.length(),
+                    1e-9 * (s.length() + self.scale),
+                )
+            }
+            // Facing: −n·t > 0; −n̂·t lies within Δ|t| of −a·t.
+            LightSource::Directional(t) => {
+                let l = t.length();
+                (-self.axis.dot(t), self.spread * l, 1e-9 * l)
+            }
+        };
+        let (lo, hi) = match light {
+            LightSource::Point(_) => (base - reach + self.offset[0], base + reach + self.offset[1]),
+            LightSource::Directional(_) => (base - reach, base + reach),
+        };
+        if lo > margin {
+            Some(true)
+        } else if hi < -margin {
+            Some(false)
+        } else {
+            None
+        }
+    }
 }
 
 /// One silhouette edge.
@@ -112,14 +246,27 @@ pub struct Silhouette {
     pub facing: Vec<bool>,
     /// The silhouette edges.
     pub edges: Vec<SilhouetteEdge>,
-    /// The edges linked into loops.
-    pub loops: Vec<SilhouetteLoop>,
+    /// Per cluster of the caster, how the last computation decided it (kept for its
+    /// allocation).
+    decided: Vec<Option<bool>>,
 }
 
 impl Silhouette {
+    /// The edges linked head to tail into loops (module doc), linked when asked: the
+    /// renderers use the edges alone. O(edges + the largest vertex index).
+    pub fn loops(&self) -> Vec<SilhouetteLoop> {
+        let vertices = self
+            .edges
+            .iter()
+            .map(|e| e.vertices[0].max(e.vertices[1]) as usize + 1)
+            .max()
+            .unwrap_or(0);
+        link_loops(&self.edges, vertices)
+    }
+
     /// Number of loops that do not close.
     pub fn open_loops(&self) -> usize {
-        self.loops.iter().filter(|l| !l.closed).count()
+        self.loops().iter().filter(|l| !l.closed).count()
     }
 }
 
@@ -205,8 +352,14 @@ impl Caster {
             }
         }
         let manifold_edges = edge_triangles.len();
+        let (clusters, cluster_triangles, pairs) =
+            build_clusters(mesh, topology, &mut edge_triangles, &mut edge_vertices);
         edge_triangles.append(&mut boundary_triangles);
         edge_vertices.append(&mut boundary_vertices);
+        let mut slot = vec![0u32; cluster_triangles.len()];
+        for (k, &t) in cluster_triangles.iter().enumerate() {
+            slot[t as usize] = k as u32;
+        }
         let mut caster = Caster {
             object: mesh.clone(),
             world: Mesh::default(),
@@ -214,8 +367,13 @@ impl Caster {
             world_from_object,
             flipped: false,
             planes: Vec::new(),
+            slot,
             edge_triangles,
             edge_vertices,
+            clusters,
+            cluster_triangles,
+            cluster_bounds: Vec::new(),
+            pairs,
             manifold_edges,
             closed: topology.boundary_half_edges.is_empty(),
             boundary_edges: topology.boundary_half_edges.len(),
@@ -234,7 +392,8 @@ impl Caster {
         self.flipped = world_from_object.determinant() < 0.0;
         self.planes.clear();
         self.planes.reserve(self.object.triangles.len());
-        for &[a, b, c] in &self.object.triangles {
+        for &t in &self.cluster_triangles {
+            let [a, b, c] = self.object.triangles[t as usize];
             let p = |i: u32| self.world.positions[i as usize].as_dvec3();
             let (pa, pb, pc) = (p(a), p(b), p(c));
             let mut n = (pb - pa).cross(pc - pa);
@@ -243,7 +402,58 @@ impl Caster {
             }
             self.planes.push([n.x, n.y, n.z, n.dot(pa)]);
         }
+        self.cluster_bounds = self
+            .clusters
+            .iter()
+            .map(|c| self.cluster_bound(c))
+            .collect();
         self.version = next_version();
+    }
+
+    /// The world-space bound of a cluster (module doc), from the triangle planes.
+    fn cluster_bound(&self, cluster: &Cluster) -> ClusterBound {
+        let [start, end] = cluster.triangles;
+        let triangles = &self.cluster_triangles[start as usize..end as usize];
+        if self.clusters.len() == 1 && self.planes.len() < CLUSTER_MIN_TRIANGLES {
+            return ClusterBound::NEVER;
+        }
+        let unit = |t: u32| {
+            let [x, y, z, d] = self.planes[self.slot[t as usize] as usize];
+            let n = DVec3::new(x, y, z);
+            let len = n.length();
+            (n / len, d / len)
+        };
+        let corners = |t: u32| self.world.triangles[t as usize].map(|i| self.position(i));
+        let (mut sum, mut centre) = (DVec3::ZERO, DVec3::ZERO);
+        for &t in triangles {
+            sum += unit(t).0;
+            let [a, b, c] = corners(t);
+            centre += (a + b + c) / 3.0;
+        }
+        centre /= triangles.len() as f64;
+        let axis = sum.normalize_or_zero();
+        let (mut spread, mut lo, mut hi, mut radius) = (0.0f64, f64::MAX, f64::MIN, 0.0f64);
+        for &t in triangles {
+            let (n, d) = unit(t);
+            spread = spread.max((n - axis).length());
+            let g = n.dot(centre) - d;
+            lo = lo.min(g);
+            hi = hi.max(g);
+            for p in corners(t) {
+                radius = radius.max((p - centre).length());
+            }
+        }
+        if axis == DVec3::ZERO || !(spread.is_finite() && lo.is_finite() && hi.is_finite()) {
+            return ClusterBound::NEVER;
+        }
+        ClusterBound {
+            centre,
+            axis,
+            spread,
+            offset: [lo, hi],
+            radius,
+            scale: centre.length() + radius,
+        }
     }
 
     /// The mesh in world coordinates, world winding (counter-clockwise = outward).
@@ -376,7 +586,8 @@ impl Caster {
     /// between, up to 10⁻⁹ of the segment short of the light), i.e. the number of times `x`
     /// lies in this caster's shadow volume. The GPU's compute mode starts every pixel's walk
     /// from this count at the camera. O(triangles) when the segment meets the caster's
-    /// bounds, O(1) otherwise.
+    /// bounds (only the triangles of the clusters whose ball it meets are tested), O(1)
+    /// otherwise.
     ///
     /// For a directional light the segment is the ray from `x` toward the light, −t, to
     /// infinity.
@@ -393,16 +604,25 @@ impl Caster {
             return 0;
         }
         let mut count = 0;
-        for (t, tri) in self.world.triangles.iter().enumerate() {
-            if !self.faces(t as u32, light) {
+        // Only the clusters whose ball the segment may meet hold triangles it can cross.
+        for (cluster, bound) in self.clusters.iter().zip(&self.cluster_bounds) {
+            if !bound.may_meet(x, d, tmax.max(1.0)) {
                 continue;
             }
-            let p = tri.map(|i| self.world.positions[i as usize].as_dvec3());
-            if let Some((s, _)) = crate::shadow::triangle_crossing(reference, p, x, d)
-                && s > 0.0
-                && s < tmax
-            {
-                count += 1;
+            let (start, end) = (cluster.triangles[0] as usize, cluster.triangles[1] as usize);
+            let planes = &self.planes[start..end];
+            for (&t, &plane) in self.cluster_triangles[start..end].iter().zip(planes) {
+                if !light.above(plane) {
+                    continue;
+                }
+                let tri = self.world.triangles[t as usize];
+                let p = tri.map(|i| self.world.positions[i as usize].as_dvec3());
+                if let Some((s, _)) = crate::shadow::triangle_crossing(reference, p, x, d)
+                    && s > 0.0
+                    && s < tmax
+                {
+                    count += 1;
+                }
             }
         }
         count
@@ -411,7 +631,9 @@ impl Caster {
     /// Whether triangle `t` faces the light (strictly).
     #[inline]
     pub fn faces(&self, t: u32, light: impl Into<LightSource>) -> bool {
-        light.into().above(self.planes[t as usize])
+        light
+            .into()
+            .above(self.planes[self.slot[t as usize] as usize])
     }
 
     /// The silhouette for a light: a point light's position (world units) or a
@@ -428,25 +650,13 @@ impl Caster {
         out.light = light;
         out.facing.clear();
         out.facing.resize(self.planes.len(), false);
-        match light {
-            LightSource::Point(s) => {
-                for (f, &[x, y, z, d]) in out.facing.iter_mut().zip(&self.planes) {
-                    *f = x * s.x + y * s.y + z * s.z > d;
-                }
-            }
-            LightSource::Directional(t) => {
-                for (f, &[x, y, z, _]) in out.facing.iter_mut().zip(&self.planes) {
-                    *f = -(x * t.x + y * t.y + z * t.z) > 0.0;
-                }
-            }
-        }
         // Local vectors: pushing into a field of `out` while reading another makes the
         // compiler reload the facing slice on every edge.
         let mut edges = std::mem::take(&mut out.edges);
         edges.clear();
-        let facing: &[bool] = &out.facing;
+        let facing: &mut [bool] = &mut out.facing;
         let flipped = self.flipped;
-        let mut emit = |e: usize, f0: bool, t0: u32, t1: u32| {
+        let emit = |edges: &mut Vec<SilhouetteEdge>, e: usize, f0: bool, t0: u32, t1: u32| {
             let [a, b] = self.edge_vertices[e];
             // Object winding: t0 runs a → b, t1 runs b → a. A mirroring placement reverses both.
             let (front, back) = if f0 { (t0, t1) } else { (t1, t0) };
@@ -457,21 +667,189 @@ impl Caster {
                 back_triangle: back,
             });
         };
-        let (manifold, boundary) = self.edge_triangles.split_at(self.manifold_edges);
-        for (e, &[t0, t1]) in manifold.iter().enumerate() {
-            let f0 = facing[t0 as usize];
-            if f0 != facing[t1 as usize] {
-                emit(e, f0, t0, t1);
+        let classify = |edges: &mut Vec<SilhouetteEdge>, facing: &[bool], range: [usize; 2]| {
+            for (e, &[t0, t1]) in self.edge_triangles[range[0]..range[1]].iter().enumerate() {
+                let f0 = facing[t0 as usize];
+                if f0 != facing[t1 as usize] {
+                    emit(edges, range[0] + e, f0, t0, t1);
+                }
+            }
+        };
+        // Clusters decided as a whole keep their flags (false, or all true) and have no
+        // silhouette edge inside; the others are tested triangle by triangle, with the same
+        // f64 expressions as always.
+        let mut decided = std::mem::take(&mut out.decided);
+        decided.clear();
+        for (cluster, bound) in self.clusters.iter().zip(&self.cluster_bounds) {
+            let [start, end] = cluster.triangles;
+            let (start, end) = (start as usize, end as usize);
+            let triangles = &self.cluster_triangles[start..end];
+            let decision = bound.decide(light);
+            decided.push(decision);
+            match decision {
+                Some(true) => triangles.iter().for_each(|&t| facing[t as usize] = true),
+                Some(false) => {}
+                None => {
+                    let planes = &self.planes[start..end];
+                    match light {
+                        LightSource::Point(s) => {
+                            for (&t, &[x, y, z, d]) in triangles.iter().zip(planes) {
+                                facing[t as usize] = x * s.x + y * s.y + z * s.z > d;
+                            }
+                        }
+                        LightSource::Directional(t) => {
+                            for (&i, &[x, y, z, _]) in triangles.iter().zip(planes) {
+                                facing[i as usize] = -(x * t.x + y * t.y + z * t.z) > 0.0;
+                            }
+                        }
+                    }
+                    let [e0, e1] = cluster.edges;
+                    classify(&mut edges, facing, [e0 as usize, e1 as usize]);
+                }
             }
         }
+        // Between two clusters decided alike no edge is a silhouette edge.
+        for pair in &self.pairs {
+            let [a, b] = pair.clusters;
+            let da = decided[a as usize];
+            if da.is_none() || da != decided[b as usize] {
+                let [e0, e1] = pair.edges;
+                classify(&mut edges, facing, [e0 as usize, e1 as usize]);
+            }
+        }
+        out.decided = decided;
+        let boundary = &self.edge_triangles[self.manifold_edges..];
         for (i, &[t0, _]) in boundary.iter().enumerate() {
             if facing[t0 as usize] {
-                emit(self.manifold_edges + i, true, t0, NO_TWIN);
+                emit(&mut edges, self.manifold_edges + i, true, t0, NO_TWIN);
             }
         }
-        out.loops = link_loops(&edges, self.world.positions.len());
         out.edges = edges;
     }
+}
+
+/// Cuts a validated mesh into clusters (module doc) and reorders the manifold edges
+/// (`triangles`, `vertices`: the edge table without its boundary edges) so that each cluster's
+/// inner edges are one range, in cluster order, followed by the edges between clusters, each
+/// group in its old order. Returns the clusters, their triangles cluster by cluster, and the
+/// pairs of clusters with their edges. A mesh below [`CLUSTER_MIN_TRIANGLES`] is one cluster
+/// holding every triangle and edge in order.
+fn build_clusters(
+    mesh: &Mesh,
+    topology: &Topology,
+    triangles: &mut Vec<[u32; 2]>,
+    vertices: &mut Vec<[u32; 2]>,
+) -> (Vec<Cluster>, Vec<u32>, Vec<ClusterPair>) {
+    let count = mesh.triangles.len();
+    if count < CLUSTER_MIN_TRIANGLES {
+        let cluster = Cluster {
+            triangles: [0, count as u32],
+            edges: [0, triangles.len() as u32],
+        };
+        return (vec![cluster], (0..count as u32).collect(), Vec::new());
+    }
+    let normals: Vec<DVec3> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.positions[i as usize].as_dvec3());
+            (b - a).cross(c - a).normalize_or_zero()
+        })
+        .collect();
+    // Region growing in triangle order: breadth first across edges from each unclustered
+    // triangle, taking neighbours whose normal is near the seed's.
+    let mut of = vec![u32::MAX; count];
+    let mut order: Vec<u32> = Vec::with_capacity(count);
+    let mut ranges: Vec<[u32; 2]> = Vec::new();
+    for seed in 0..count {
+        if of[seed] != u32::MAX {
+            continue;
+        }
+        let id = ranges.len() as u32;
+        let start = order.len();
+        of[seed] = id;
+        order.push(seed as u32);
+        let axis = normals[seed];
+        let mut head = start;
+        while head < order.len() && order.len() - start < CLUSTER_MAX_TRIANGLES {
+            let t = order[head] as usize;
+            head += 1;
+            for k in 0..3 {
+                let h = topology.twin[3 * t + k];
+                if h == NO_TWIN {
+                    continue;
+                }
+                let u = (h / 3) as usize;
+                if of[u] == u32::MAX
+                    && order.len() - start < CLUSTER_MAX_TRIANGLES
+                    && normals[u].dot(axis) >= CLUSTER_COS
+                {
+                    of[u] = id;
+                    order.push(u as u32);
+                }
+            }
+        }
+        ranges.push([start as u32, order.len() as u32]);
+    }
+    // A stable counting sort of the edges by cluster (the edges between clusters last).
+    let cross = ranges.len();
+    let bucket = |[t0, t1]: [u32; 2]| {
+        let (a, b) = (of[t0 as usize], of[t1 as usize]);
+        if a == b { a as usize } else { cross }
+    };
+    let mut starts = vec![0u32; cross + 2];
+    for &e in triangles.iter() {
+        starts[bucket(e) + 1] += 1;
+    }
+    for k in 1..starts.len() {
+        starts[k] += starts[k - 1];
+    }
+    let mut cursor = starts.clone();
+    let mut sorted_triangles = vec![[0u32; 2]; triangles.len()];
+    let mut sorted_vertices = vec![[0u32; 2]; vertices.len()];
+    for (&e, &v) in triangles.iter().zip(vertices.iter()) {
+        let b = bucket(e);
+        let slot = cursor[b] as usize;
+        cursor[b] += 1;
+        sorted_triangles[slot] = e;
+        sorted_vertices[slot] = v;
+    }
+    // The edges between clusters, grouped by their two clusters (stable).
+    let first_cross = starts[cross] as usize;
+    let pair_of = |[t0, t1]: [u32; 2]| {
+        let (a, b) = (of[t0 as usize], of[t1 as usize]);
+        [a.min(b), a.max(b)]
+    };
+    let mut tail: Vec<([u32; 2], [u32; 2], [u32; 2])> = sorted_triangles[first_cross..]
+        .iter()
+        .zip(&sorted_vertices[first_cross..])
+        .map(|(&e, &v)| (pair_of(e), e, v))
+        .collect();
+    tail.sort_by_key(|&(key, _, _)| key);
+    let mut pairs: Vec<ClusterPair> = Vec::new();
+    for (k, &(key, e, v)) in tail.iter().enumerate() {
+        let slot = first_cross + k;
+        sorted_triangles[slot] = e;
+        sorted_vertices[slot] = v;
+        match pairs.last_mut() {
+            Some(p) if p.clusters == key => p.edges[1] = slot as u32 + 1,
+            _ => pairs.push(ClusterPair {
+                clusters: key,
+                edges: [slot as u32, slot as u32 + 1],
+            }),
+        }
+    }
+    *triangles = sorted_triangles;
+    *vertices = sorted_vertices;
+    let clusters = ranges
+        .iter()
+        .enumerate()
+        .map(|(k, &r)| Cluster {
+            triangles: r,
+            edges: [starts[k], starts[k + 1]],
+        })
+        .collect();
+    (clusters, order, pairs)
 }
 
 /// Links oriented edges head to tail (see the module doc).
@@ -634,4 +1012,146 @@ fn segment_meets_box(o: DVec3, d: DVec3, s_max: f64, b: &crate::mesh::Aabb) -> b
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::primitives;
+    use glam::Vec3;
+
+    /// How many of the caster's clusters `light` decides as a whole, and whether each such
+    /// decision is every one of its triangles' own per-triangle f64 answer.
+    fn decided(caster: &Caster, light: LightSource) -> usize {
+        let mut count = 0;
+        for (cluster, bound) in caster.clusters.iter().zip(&caster.cluster_bounds) {
+            let Some(all) = bound.decide(light) else {
+                continue;
+            };
+            count += 1;
+            let [start, end] = cluster.triangles;
+            for &t in &caster.cluster_triangles[start as usize..end as usize] {
+                assert_eq!(caster.faces(t, light), all, "triangle {t} for {light:?}");
+            }
+        }
+        count
+    }
+
+    #[test]
+    fn clusters_cover_every_triangle_and_edge_once() {
+        let mesh = primitives::torus(1.2, 0.4, 48, 24).unwrap();
+        let caster = Caster::new(&mesh, Mat4::IDENTITY).unwrap();
+        let mut seen = vec![0u32; mesh.triangles.len()];
+        for &t in &caster.cluster_triangles {
+            seen[t as usize] += 1;
+        }
+        assert!(seen.iter().all(|&n| n == 1));
+        assert!(caster.clusters.len() > 1);
+        assert!(caster.clusters.iter().all(|c| {
+            let n = (c.triangles[1] - c.triangles[0]) as usize;
+            (1..=CLUSTER_MAX_TRIANGLES).contains(&n)
+        }));
+        // Inner edges have both triangles in their cluster, the rest lie between two.
+        let mut cluster_of = vec![0usize; mesh.triangles.len()];
+        for (k, c) in caster.clusters.iter().enumerate() {
+            for &t in &caster.cluster_triangles[c.triangles[0] as usize..c.triangles[1] as usize] {
+                cluster_of[t as usize] = k;
+            }
+        }
+        for (k, c) in caster.clusters.iter().enumerate() {
+            for e in c.edges[0]..c.edges[1] {
+                let [t0, t1] = caster.edge_triangles[e as usize];
+                assert_eq!((cluster_of[t0 as usize], cluster_of[t1 as usize]), (k, k));
+            }
+        }
+        // The pairs cover the edges between clusters, in order, each edge joining its pair.
+        let inner: u32 = caster
+            .clusters
+            .iter()
+            .map(|c| c.edges[1] - c.edges[0])
+            .sum();
+        let mut next = inner;
+        for pair in &caster.pairs {
+            assert_eq!(pair.edges[0], next);
+            assert!(pair.edges[1] > pair.edges[0] && pair.clusters[0] < pair.clusters[1]);
+            for e in pair.edges[0]..pair.edges[1] {
+                let [t0, t1] = caster.edge_triangles[e as usize];
+                let (a, b) = (cluster_of[t0 as usize], cluster_of[t1 as usize]);
+                assert_eq!([a.min(b), a.max(b)], pair.clusters.map(|c| c as usize));
+            }
+            next = pair.edges[1];
+        }
+        assert_eq!(next as usize, caster.manifold_edges);
+        assert_eq!(caster.manifold_edges, caster.edge_count());
+    }
+
+    #[test]
+    fn most_clusters_are_decided_as_a_whole_and_rightly() {
+        // A UV sphere moved and turned, lights far and near, point and directional: most
+        // clusters are decided without their triangles (what makes the test fast), and every
+        // decision is each triangle's own answer.
+        let mesh = primitives::uv_sphere(1.0, 64, 32).unwrap();
+        let place = Mat4::from_translation(Vec3::new(0.5, -0.3, 2.0)) * Mat4::from_rotation_y(0.7);
+        let caster = Caster::new(&mesh, place).unwrap();
+        let clusters = caster.clusters.len();
+        assert!(clusters >= mesh.triangles.len() / CLUSTER_MAX_TRIANGLES);
+        let lights = [
+            LightSource::Point(DVec3::new(30.0, 20.0, -10.0)),
+            LightSource::Point(DVec3::new(0.5, 1.2, 2.3)),
+            LightSource::Directional(DVec3::new(0.3, -1.0, 0.2).normalize()),
+        ];
+        for light in lights {
+            let n = decided(&caster, light);
+            assert!(2 * n > clusters, "{n} of {clusters} decided for {light:?}");
+        }
+        // A light on the surface decides the clusters around it triangle by triangle.
+        let on = LightSource::Point(caster.position(0));
+        assert!(decided(&caster, on) < clusters);
+    }
+
+    #[test]
+    fn the_shadow_count_skips_only_clusters_the_segment_misses() {
+        // Against every light-facing triangle tested, on a torus (whose segments cross it up
+        // to 4 times), from points around and inside it, point and directional lights.
+        let mesh = primitives::torus(1.2, 0.4, 48, 24).unwrap();
+        let caster = Caster::new(&mesh, Mat4::from_rotation_x(0.4)).unwrap();
+        let all = |x: DVec3, light: LightSource| {
+            let (reference, tmax) = match light {
+                LightSource::Point(s) => (s, 1.0 - 1e-9),
+                LightSource::Directional(_) => (x, f64::INFINITY),
+            };
+            let d = light.toward(x);
+            (0..mesh.triangles.len() as u32)
+                .filter(|&t| caster.faces(t, light))
+                .filter(|&t| {
+                    let p = caster.world_mesh().triangles[t as usize].map(|i| caster.position(i));
+                    crate::shadow::triangle_crossing(reference, p, x, d)
+                        .is_some_and(|(s, _)| s > 0.0 && s < tmax)
+                })
+                .count() as u32
+        };
+        let mut crossed = 0;
+        for k in 0..300 {
+            let a = f64::from(k) * 0.37;
+            let x = DVec3::new(2.5 * a.cos(), 0.9 * (1.7 * a).sin(), 2.5 * (0.3 * a).sin());
+            let light = if k % 3 == 0 {
+                LightSource::Directional(DVec3::new(a.sin(), -1.0, 0.3 * a.cos()).normalize())
+            } else {
+                LightSource::Point(DVec3::new(-2.0 * a.sin(), 1.5, 2.0 * (0.5 * a).cos()))
+            };
+            let expected = all(x, light);
+            assert_eq!(caster.shadow_count(x, light), expected, "{x} {light:?}");
+            crossed += u32::from(expected > 0);
+        }
+        assert!(crossed > 30, "too few shadowed points ({crossed})");
+    }
+
+    #[test]
+    fn small_casters_are_one_cluster_never_decided() {
+        let mesh = primitives::cuboid(Vec3::new(0.5, 1.0, 0.25)).unwrap();
+        let caster = Caster::new(&mesh, Mat4::IDENTITY).unwrap();
+        assert_eq!(caster.clusters.len(), 1);
+        assert!(caster.pairs.is_empty());
+        assert_eq!(decided(&caster, LightSource::Point(DVec3::splat(100.0))), 0);
+    }
 }

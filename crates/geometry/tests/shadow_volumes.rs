@@ -120,7 +120,7 @@ fn silhouettes_of_closed_meshes_for_random_lights() {
                 assert_eq!(e.back_triangle, t_ba);
             }
             let mut seen = vec![0u32; s.edges.len()];
-            for l in &s.loops {
+            for l in &s.loops() {
                 assert!(l.closed, "{name}: open loop on a closed mesh");
                 for (i, &e) in l.edges.iter().enumerate() {
                     seen[e as usize] += 1;
@@ -497,7 +497,7 @@ fn open_teapot_behaves_as_documented() {
         let light = random_light(&mut rng);
         let s = caster.silhouette(light);
         assert!(
-            s.loops.iter().all(|l| l.closed),
+            s.loops().iter().all(|l| l.closed),
             "boundary of F always closes"
         );
         let volumes = Volumes::new(std::slice::from_ref(&caster), light);
@@ -551,8 +551,8 @@ fn open_cone_makes_a_spot_light() {
         let s = caster.silhouette(light);
         assert!(s.facing.iter().all(|&f| f));
         assert_eq!(s.edges.len(), segments as usize);
-        assert_eq!(s.loops.len(), 1);
-        assert!(s.loops[0].closed);
+        assert_eq!(s.loops().len(), 1);
+        assert!(s.loops()[0].closed);
         let volumes = Volumes::new(std::slice::from_ref(&caster), light);
         check(
             "cone_open",

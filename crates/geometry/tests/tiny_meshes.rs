@@ -74,9 +74,9 @@ fn tetrahedron_silhouette_for_one_and_two_facing_triangles() {
     let mut edges: Vec<[u32; 2]> = s.edges.iter().map(|e| e.vertices).collect();
     edges.sort();
     assert_eq!(edges, vec![[1, 2], [2, 3], [3, 1]]);
-    assert_eq!(s.loops.len(), 1);
-    assert!(s.loops[0].closed);
-    assert_eq!(s.loops[0].edges.len(), 3);
+    assert_eq!(s.loops().len(), 1);
+    assert!(s.loops()[0].closed);
+    assert_eq!(s.loops()[0].edges.len(), 3);
 
     // Light at (2,2,−1): t0 (normal −Z) and t3 face it. The silhouette is the boundary of
     // {t0, t3}, i.e. the loop 0 → 2 → 3 → 1 → 0 (edge 1–2 between them is not in it).
@@ -108,9 +108,9 @@ fn tetrahedron_silhouette_for_one_and_two_facing_triangles() {
             },
         ]
     );
-    assert_eq!(s.loops.len(), 1);
-    assert_eq!(s.loops[0].edges, vec![0, 1, 3, 2]);
-    assert!(s.loops[0].closed);
+    assert_eq!(s.loops().len(), 1);
+    assert_eq!(s.loops()[0].edges, vec![0, 1, 3, 2]);
+    assert!(s.loops()[0].closed);
 
     // Each plane's normal points away from its front triangle's third corner (the shadowed
     // side holds the triangle).
@@ -152,7 +152,7 @@ fn mirrored_caster_keeps_orientation() {
                 < 0.0
         );
     }
-    assert!(s.loops.iter().all(|l| l.closed));
+    assert!(s.loops().iter().all(|l| l.closed));
 }
 
 #[test]
@@ -181,11 +181,11 @@ fn open_square_boundary_rule() {
     edges.sort();
     assert_eq!(edges, vec![[0, 1], [1, 2], [2, 3], [3, 0]]);
     assert!(s.edges.iter().all(|e| e.back_triangle == NO_TWIN));
-    assert_eq!(s.loops.len(), 1);
-    assert!(s.loops[0].closed);
+    assert_eq!(s.loops().len(), 1);
+    assert!(s.loops()[0].closed);
     // Light below sees only back faces: no silhouette, no shadow (the documented rule).
     let s = caster.silhouette(DVec3::new(0.3, 0.4, -2.0));
-    assert!(s.edges.is_empty() && s.loops.is_empty());
+    assert!(s.edges.is_empty() && s.loops().is_empty());
 }
 
 #[test]
@@ -292,7 +292,7 @@ fn problems_are_named() {
     let caster = Caster::new(&bow_tie, Mat4::IDENTITY).unwrap();
     let s = caster.silhouette(DVec3::new(0.0, 0.0, 1.0));
     assert_eq!(s.edges.len(), 6);
-    assert!(s.loops.iter().all(|l| l.closed));
+    assert!(s.loops().iter().all(|l| l.closed));
 
     // Out-of-range index is a data error, not a panic.
     let bad = Mesh {
@@ -316,8 +316,8 @@ fn uv_sphere_on_axis_has_one_loop_of_segments_edges() {
                 segments as usize,
                 "s={segments} k={rings} z={z}"
             );
-            assert_eq!(s.loops.len(), 1);
-            assert!(s.loops[0].closed);
+            assert_eq!(s.loops().len(), 1);
+            assert!(s.loops()[0].closed);
         }
     }
 }

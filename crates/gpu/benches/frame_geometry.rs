@@ -5,8 +5,10 @@
 //! geometry cache kept across iterations as the renderer keeps it, on one thread; the recycled
 //! arrays are handed back as the renderer does after its upload.
 //!
-//! Run: `cargo bench -p crepuscular-gpu --bench frame_geometry`. It also prints the mean stage
-//! 1 and stage 2 times that `bench`'s stage table reports for them.
+//! Run: `cargo bench -p crepuscular-gpu --bench frame_geometry`. It also prints the stage 1 and
+//! stage 2 times that `bench`'s stage table reports for them, as the mean, the median and the
+//! tenth percentile over every iteration (on a shared machine the median is the steadier
+//! figure).
 
 // criterion_group! defines a public function without documentation.
 #![allow(missing_docs)]
@@ -37,29 +39,48 @@ fn bench(c: &mut Criterion) {
     for mode in [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute] {
         let mut cache = GeometryCache::default();
         let mut k = 0usize;
-        let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u32);
+        let (mut s1, mut s2) = (Vec::new(), Vec::new());
         group.bench_function(mode.name(), |b| {
             b.iter(|| {
                 k = (k + 1) % frames.len();
                 let g =
                     FrameGeometry::build(&frames[k], 800, 600, GpuMethod::Gl16, mode, &mut cache)
                         .expect("complex builds");
-                s1 += g.cpu.silhouettes;
-                s2 += g.cpu.planes;
-                n += 1;
+                s1.push(g.cpu.silhouettes);
+                s2.push(g.cpu.planes);
                 let planes: usize = g.per_light.iter().map(|l| l.planes).sum();
                 black_box(planes);
                 cache.recycle(g);
             })
         });
+        let both: Vec<f64> = s1.iter().zip(&s2).map(|(a, b)| a + b).collect();
         println!(
-            "{}: stage 1 (silhouettes) {:.3} ms, stage 2 (planes) {:.3} ms per frame, mean of {n}",
+            "{}: ms per frame over {} frames, mean / median / p10: stage 1 (silhouettes) {}, \
+             stage 2 (planes) {}, stages 1-2 {}",
             mode.name(),
-            1e3 * s1 / f64::from(n.max(1)),
-            1e3 * s2 / f64::from(n.max(1)),
+            s1.len(),
+            summary(s1),
+            summary(s2),
+            summary(both),
         );
     }
     group.finish();
+}
+
+/// "mean / median / p10" of per-frame seconds, in milliseconds.
+fn summary(mut v: Vec<f64>) -> String {
+    if v.is_empty() {
+        return "-".into();
+    }
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    format!(
+        "{:.3} / {:.3} / {:.3}",
+        1e3 * mean,
+        1e3 * at(0.5),
+        1e3 * at(0.1)
+    )
 }
 
 criterion_group!(benches, bench);

@@ -57,8 +57,8 @@ fn spot_cone_caster_is_the_cone_seen_from_the_light() {
         "the light must face every cone triangle"
     );
     assert_eq!(sil.edges.len(), 24);
-    assert_eq!(sil.loops.len(), 1);
-    assert!(sil.loops[0].closed);
+    assert_eq!(sil.loops().len(), 1);
+    assert!(sil.loops()[0].closed);
 
     // The rim polygon circumscribes the hard cone: each rim edge's midpoint is seen from the
     // light at exactly the cone angle, each rim vertex slightly outside it.
@@ -240,7 +240,7 @@ fn sphere_spot_sphere_has_the_papers_32_edge_silhouette() {
         geometry::Caster::new(&sphere.object_mesh, sphere.world_from_object.as_mat4()).unwrap();
     let sil = caster.silhouette(f.lights[0].position);
     assert_eq!(sil.edges.len(), 32);
-    assert_eq!(sil.loops.len(), 1);
+    assert_eq!(sil.loops().len(), 1);
     // And the cone: 32 rim edges.
     let cone = f.lights[0].spot.as_ref().unwrap();
     let c = geometry::Caster::new(&cone.cone_mesh, cone.world_from_cone.as_mat4()).unwrap();

@@ -199,6 +199,16 @@ pub struct WorkReport {
     pub plane_fragments_per_pixel: Option<DistributionReport>,
     /// Exact: resolve list lengths per pixel.
     pub resolve_list: Option<DistributionReport>,
+    /// March: samples taken per pixel, all lights.
+    pub march_samples_per_pixel: Option<DistributionReport>,
+    /// March: shadow-map lookups per pixel (one tap or one 2 × 2 PCF tap each).
+    pub shadow_map_lookups_per_pixel: Option<DistributionReport>,
+    /// March: shadow-map layers drawn.
+    pub shadow_map_layers: Option<u32>,
+    /// March: caster triangles drawn into the shadow maps, over all layers.
+    pub shadow_map_triangles: Option<u64>,
+    /// March: depth texels of the shadow maps.
+    pub shadow_map_texels: Option<u64>,
 }
 
 impl WorkReport {
@@ -212,6 +222,11 @@ impl WorkReport {
             overflowed_pixels: w.and_then(|w| w.overflowed_pixels),
             plane_fragments_per_pixel: w.and_then(|w| w.fragments_per_pixel.map(Into::into)),
             resolve_list: w.and_then(|w| w.resolve_list.map(Into::into)),
+            march_samples_per_pixel: w.and_then(|w| w.samples_per_pixel.map(Into::into)),
+            shadow_map_lookups_per_pixel: w.and_then(|w| w.map_lookups_per_pixel.map(Into::into)),
+            shadow_map_layers: w.and_then(|w| w.shadow_maps.map(|m| m.layers)),
+            shadow_map_triangles: w.and_then(|w| w.shadow_maps.map(|m| m.triangles)),
+            shadow_map_texels: w.and_then(|w| w.shadow_maps.map(|m| m.texels)),
         }
     }
 }
@@ -425,6 +440,17 @@ fn print_table(r: &BenchReport) {
             "        plane fragments per pixel {}, resolve list {}",
             dist(&w.plane_fragments_per_pixel),
             dist(&w.resolve_list)
+        );
+    }
+    if w.march_samples_per_pixel.is_some() {
+        println!(
+            "        march samples per pixel {}, shadow-map lookups per pixel {}; shadow maps: \
+             layers {}, texels {}, caster triangles drawn {}",
+            dist(&w.march_samples_per_pixel),
+            dist(&w.shadow_map_lookups_per_pixel),
+            w.shadow_map_layers.unwrap_or(0),
+            w.shadow_map_texels.unwrap_or(0),
+            w.shadow_map_triangles.unwrap_or(0)
         );
     }
     println!(

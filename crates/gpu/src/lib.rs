@@ -68,7 +68,7 @@ pub mod timing;
 pub mod tonemap;
 pub mod work;
 pub use context::{ContextError, ContextOptions, GpuContext, test_context};
-pub use march::{MarchOptions, MarchOptionsError};
+pub use march::{MapWork, MarchOptions, MarchOptionsError};
 pub use renderer::{FrameStats, RenderError, RenderOptions, Renderer, ShadowMode};
 pub use target::{BLEND_ADD, BLEND_SUBTRACT, HdrFormat, HdrTarget, ReadbackError};
 pub use timing::{PassRecord, PassTime, StageTime};

@@ -16,7 +16,10 @@
 //!    texels). No temporal accumulation.
 //!
 //! Per pixel and light the work is `steps` samples (one shadow-map tap each, plus the light
-//! path's optical depth) and one surface tap: counted, not timed, that is the cost model.
+//! path's optical depth) and one surface tap: counted, not timed, that is the cost model. With
+//! [`crate::RenderOptions::work`] the march counts, per pixel, the samples it took and the
+//! shadow-map lookups it made (each one tap, or one 2 × 2 PCF tap), and the frame reports the
+//! shadow-map layers it drew and the caster triangles drawn into them.
 //! The spot's cone, which the other modes draw as a caster, bounds the emission instead.
 
 use crate::GpuContext;
@@ -113,7 +116,7 @@ impl MarchOptions {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MarchParams {
-    /// Steps per light, PCF (0/1), shadow-map side, 0.
+    /// Steps per light, PCF (0/1), shadow-map side, per-pixel work counters wanted (0/1).
     pub steps: [u32; 4],
 }
 
@@ -167,14 +170,18 @@ const MAX_SPOT_FOV_DEG: f64 = 150.0;
 const LAYER_STRIDE: u64 = 256;
 
 /// The names of the resources a march-mode frame binds.
-pub(crate) const RESOURCES: [&str; 6] = [
+pub(crate) const RESOURCES: [&str; 7] = [
     "march params",
     "march lights",
     "march layers",
     "shadow maps",
     "shadow sampler",
     "radiance (storage)",
+    "march work counters",
 ];
+
+/// Per-pixel words of the march's work counters: samples, shadow-map lookups.
+const WORK_PER_PIXEL: usize = 2;
 
 /// The complete WGSL of the march module for radiance targets of `format`.
 pub fn march_wgsl(format: HdrFormat) -> String {
@@ -319,6 +326,12 @@ pub(crate) struct MarchPass {
     caster_vertices: u32,
     caster_key: Option<CasterKey>,
     caster_bounds: Option<(DVec3, DVec3)>,
+    /// The per-pixel work counters and the image size they were made for.
+    work: Option<(wgpu::Buffer, (u32, u32))>,
+    /// What the counters' binding holds in frames that do not count.
+    no_work: wgpu::Buffer,
+    /// What the last frame's shadow maps drew.
+    drawn: MapWork,
     /// The shadow-map array (side, layers) and a view per layer.
     maps: Option<(
         wgpu::Texture,
@@ -378,6 +391,7 @@ impl MarchPass {
                     wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                 ),
                 entry(5, compute, storage_texture(format.texture_format())),
+                entry(6, compute, storage(false)),
             ],
         });
         let module = shader(device, "march mode (march.wgsl)", march_wgsl(format));
@@ -468,6 +482,14 @@ impl MarchPass {
             caster_key: None,
             caster_bounds: None,
             maps: None,
+            work: None,
+            no_work: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(RESOURCES[6]),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            }),
+            drawn: MapWork::default(),
         }
     }
 
@@ -518,6 +540,7 @@ impl MarchPass {
         mut timed: impl FnMut(&'static str) -> Option<wgpu::RenderPassTimestampWrites<'t>>,
         frame: &scene::Frame,
         options: &MarchOptions,
+        work: bool,
     ) -> Result<(), MarchOptionsError> {
         let device = &context.device;
         options.check(&device.limits())?;
@@ -540,6 +563,11 @@ impl MarchPass {
                     .map(|m| m.as_mat4().to_cols_array_2d()),
             );
         }
+        self.drawn = MapWork {
+            layers: layers.len() as u32,
+            triangles: u64::from(self.caster_vertices / 3) * layers.len() as u64,
+            texels: u64::from(options.map_size).pow(2) * layers.len() as u64,
+        };
         let layer_count = (layers.len() as u32).max(1);
         let max = device.limits().max_texture_array_layers;
         if layer_count > max {
@@ -566,7 +594,12 @@ impl MarchPass {
             device,
             queue,
             bytemuck::bytes_of(&MarchParams {
-                steps: [options.steps, u32::from(options.pcf), options.map_size, 0],
+                steps: [
+                    options.steps,
+                    u32::from(options.pcf),
+                    options.map_size,
+                    u32::from(work),
+                ],
             }),
         );
         self.lights
@@ -674,7 +707,27 @@ impl MarchPass {
         width: u32,
         height: u32,
         pcf: bool,
+        work: bool,
     ) {
+        let counters = if work {
+            let words = (WORK_PER_PIXEL * width as usize * height as usize) as u64;
+            if self.work.as_ref().is_none_or(|w| w.1 != (width, height)) {
+                let buffer = context.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(RESOURCES[6]),
+                    size: 4 * words,
+                    usage: wgpu::BufferUsages::STORAGE
+                        | wgpu::BufferUsages::COPY_SRC
+                        | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                self.work = Some((buffer, (width, height)));
+            }
+            let buffer = &self.work.as_ref().expect("made above").0;
+            encoder.clear_buffer(buffer, 0, None);
+            buffer
+        } else {
+            &self.no_work
+        };
         let (_, _, _, array, _) = self.maps.as_ref().expect("encode_maps ran first");
         let group = context
             .device
@@ -710,6 +763,10 @@ impl MarchPass {
                         binding: 5,
                         resource: wgpu::BindingResource::TextureView(radiance),
                     },
+                    wgpu::BindGroupEntry {
+                        binding: 6,
+                        resource: counters.as_entire_binding(),
+                    },
                 ],
             });
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -722,6 +779,36 @@ impl MarchPass {
         pass.set_pipeline(&self.march);
         let tile = crate::border::TILE;
         pass.dispatch_workgroups(width.div_ceil(tile), height.div_ceil(tile), 1);
+    }
+}
+
+/// What a frame's shadow maps drew (march mode's work besides the march itself).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MapWork {
+    /// Shadow-map layers (6 per point light, 1 per spot or directional light).
+    pub layers: u32,
+    /// Caster triangles drawn, over all layers (each layer draws every caster triangle; the
+    /// rasterizer clips those outside it).
+    pub triangles: u64,
+    /// Depth texels of all layers.
+    pub texels: u64,
+}
+
+impl MarchPass {
+    /// The last counted frame's per-pixel counters (samples, shadow-map lookups) and what its
+    /// shadow maps drew.
+    pub(crate) fn read_work(
+        &self,
+        context: &GpuContext,
+    ) -> Result<(Vec<[u32; WORK_PER_PIXEL]>, MapWork), crate::target::ReadbackError> {
+        let (buffer, (width, height)) = self.work.as_ref().expect("a counted frame made them");
+        let pixels = *width as usize * *height as usize;
+        let words = crate::target::read_words(context, buffer, WORK_PER_PIXEL * pixels)?;
+        let rows = words
+            .chunks_exact(WORK_PER_PIXEL)
+            .map(|p| [p[0], p[1]])
+            .collect();
+        Ok((rows, self.drawn))
     }
 }
 

@@ -22,7 +22,8 @@
 
 // Rust twin: `MarchParams` in march.rs.
 struct MarchParams {
-    // steps per light, 2×2 PCF (1) or one tap (0), shadow-map side in texels, 0
+    // steps per light, 2×2 PCF (1) or one tap (0), shadow-map side in texels, per-pixel work
+    // counters wanted (1) or not (0)
     steps: vec4<u32>,
 }
 
@@ -52,6 +53,12 @@ const NORMAL_OFFSET_TEXELS: f32 = 1.5;
 @group(2) @binding(3) var shadow_maps: texture_depth_2d_array;
 @group(2) @binding(4) var shadow_sampler: sampler_comparison;
 @group(2) @binding(5) var radiance: texture_storage_2d<RADIANCE_FORMAT, write>;
+// Per pixel (when march.steps.w = 1): samples taken, shadow-map lookups made (sums over lights).
+@group(2) @binding(6) var<storage, read_write> march_work: array<u32>;
+
+// This invocation's counts for march_work.
+var<private> samples_taken: u32;
+var<private> map_lookups: u32;
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel offset in [0, 1) whose neighbours
 // differ, so that the march's banding turns into fine noise.
@@ -96,6 +103,7 @@ fn visibility(li: u32, light: LightGpu, q: vec3<f32>) -> f32 {
     }
     let uv = vec2<f32>(0.5 * ndc.x + 0.5, 0.5 - 0.5 * ndc.y);
     let depth = clamp(ndc.z, 0.0, 1.0);
+    map_lookups += 1u;
     return textureSampleCompareLevel(shadow_maps, shadow_sampler, uv, i32(layer), depth);
 }
 
@@ -173,6 +181,7 @@ fn march_sample(
     li: u32,
     light: LightGpu,
 ) -> vec3<f32> {
+    samples_taken += 1u;
     let owner = p.owner[i];
     let m = media[owner];
     let q = origin + x * dir;
@@ -339,4 +348,9 @@ fn cs_march(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     textureStore(radiance, texel, vec4<f32>(total, 1.0));
+    if march.steps.w == 1u {
+        let at = 2u * (gid.y * width + gid.x);
+        march_work[at] = samples_taken;
+        march_work[at + 1u] = map_lookups;
+    }
 }

@@ -422,8 +422,20 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         let mode = options.shadow_mode;
         match mode {
-            // No lists and no walks: nothing to read back.
-            ShadowMode::March => {}
+            // No lists and no walks: only the work counters.
+            ShadowMode::March => {
+                if options.work {
+                    let pass = self.march.as_ref().expect("built before the frame");
+                    let (rows, maps) = pass.read_work(context)?;
+                    let of = |k| Distribution::of_column(&rows, k);
+                    stats.work = Some(WorkCounters {
+                        samples_per_pixel: Some(of(0)),
+                        map_lookups_per_pixel: Some(of(1)),
+                        shadow_maps: Some(maps),
+                        ..WorkCounters::common(mode, stats.flip_surfaces, Distribution::default())
+                    });
+                }
+            }
             ShadowMode::Paper => {
                 if options.work {
                     let words = self.paper.read_work(context)?;
@@ -578,6 +590,7 @@ impl Renderer {
                     |label| timer.next(5, label).map(|w| w.writes()),
                     frame,
                     &options.march,
+                    work,
                 )?;
                 log.push(PassRecord {
                     label: "march: shadow maps",
@@ -599,6 +612,7 @@ impl Renderer {
                     t.width,
                     t.height,
                     options.march.pcf,
+                    work,
                 );
                 log.push(PassRecord::compute(
                     "march: ray march",

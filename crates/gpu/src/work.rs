@@ -61,6 +61,15 @@ pub struct WorkCounters {
     pub fragments_per_pixel: Option<Distribution>,
     /// Exact mode: crossing-list lengths the resolve sorted per pixel.
     pub resolve_list: Option<Distribution>,
+    /// March mode: samples taken per pixel (over all lights; a sample is one point of the
+    /// march with its light-path optical depth). March mode evaluates no Γ: its
+    /// `gamma_per_pixel` is 0.
+    pub samples_per_pixel: Option<Distribution>,
+    /// March mode: shadow-map lookups per pixel (each one tap, or one 2 × 2 PCF tap: four
+    /// texels), at the march's samples and at the visible surface.
+    pub map_lookups_per_pixel: Option<Distribution>,
+    /// March mode: what the frame's shadow maps drew.
+    pub shadow_maps: Option<crate::MapWork>,
 }
 
 impl WorkCounters {
@@ -80,6 +89,9 @@ impl WorkCounters {
             overflowed_pixels: None,
             fragments_per_pixel: None,
             resolve_list: None,
+            samples_per_pixel: None,
+            map_lookups_per_pixel: None,
+            shadow_maps: None,
         }
     }
 }

@@ -180,3 +180,63 @@ fn march_mode_uses_shadow_maps_only_and_checks_its_options() {
         );
     }
 }
+
+#[test]
+fn march_work_counters_match_a_hand_count_and_repeat() {
+    let Some(context) = gpu::test_context() else {
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("crepuscular-march-quad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let frame = common::quad_frame(&dir);
+    let mut renderer = Renderer::new(&context);
+    let counted = |renderer: &mut Renderer, frame: &scene::Frame, w: u32, h: u32| {
+        let options = RenderOptions {
+            work: true,
+            ..march(16, 64)
+        };
+        let (_, stats) = renderer
+            .render(&context, frame, w, h, &options)
+            .expect("render");
+        stats.work.expect("work counters were asked for")
+    };
+    let work = counted(&mut renderer, &frame, 4, 4);
+    // By hand: every pixel's ray runs through the global fog to the background, so the march
+    // takes its 16 samples, each with one lookup in the point light's cube map (every direction
+    // from the light falls inside one face); the background has no surface to look up. The
+    // cube has 6 layers of 64² texels, each drawing the quad's 2 triangles.
+    let exact = |v: u32| gpu::Distribution {
+        mean: f64::from(v),
+        p99: v,
+        max: v,
+    };
+    assert_eq!(work.mode, ShadowMode::March);
+    assert_eq!(work.samples_per_pixel, Some(exact(16)));
+    assert_eq!(work.map_lookups_per_pixel, Some(exact(16)));
+    assert_eq!(
+        work.shadow_maps,
+        Some(gpu::MapWork {
+            layers: 6,
+            triangles: 12,
+            texels: 6 * 64 * 64,
+        })
+    );
+    assert_eq!(work.gamma_per_pixel, exact(0));
+    assert_eq!(work.flip_surfaces, 0);
+    assert_eq!(work.tile_pairs, None);
+    // The same frame counts the same work, and so does a spot-lit scene with surfaces after
+    // another frame in between: there a sample outside the cone makes no lookup, and a lit
+    // surface makes one more.
+    let spot = scene::builtin::load("sphere-spot").unwrap().frame(0.0);
+    let first = counted(&mut renderer, &spot, 32, 24);
+    assert_eq!(counted(&mut renderer, &frame, 4, 4), work);
+    assert_eq!(counted(&mut renderer, &spot, 32, 24), first);
+    let (samples, lookups) = (
+        first.samples_per_pixel.unwrap(),
+        first.map_lookups_per_pixel.unwrap(),
+    );
+    assert_eq!(samples.max, 16);
+    assert!(samples.mean > 1.0 && lookups.mean > 1.0, "{first:?}");
+    assert!(lookups.max <= samples.max + 1, "{first:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

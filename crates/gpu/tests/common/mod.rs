@@ -71,3 +71,45 @@ pub fn relative_rmse(name: &str, actual: &Image, expected: &Image, tolerance: f6
     }
     metrics.relative_rmse
 }
+
+/// One quad (an open two-triangle mesh, facing up) under a point light, seen through a 4 × 4
+/// image at 2° field of view by a camera level with the middle of its shadow volume: every
+/// pixel's ray enters the volume through the plane of the quad's near edge and leaves through
+/// the far edge's plane, and misses the two side planes and everything else.
+pub fn quad_frame(dir: &std::path::Path) -> scene::Frame {
+    let obj = dir.join("quad.obj");
+    // Counter-clockwise seen from +y: the quad faces the light above it.
+    std::fs::write(
+        &obj,
+        "v -3 0 -3\nv 3 0 -3\nv 3 0 3\nv -3 0 3\nf 1 3 2\nf 1 4 3\n",
+    )
+    .unwrap();
+    let toml = format!(
+        r#"
+[camera]
+position = [0.0, 2.0, 30.0]
+look_at = [0.0, 2.0, 0.0]
+fov_y = 2.0
+resolution = [4, 4]
+
+[medium]
+kt = [0.05, 0.05, 0.05]
+albedo = [1.0, 1.0, 1.0]
+phase = "isotropic"
+
+[[lights]]
+name = "lamp"
+position = [0.0, 10.0, 0.0]
+intensity = [50.0, 50.0, 50.0]
+
+[[objects]]
+name = "quad"
+mesh = "{}"
+translation = [0.0, 5.0, 0.0]
+"#,
+        obj.display()
+    );
+    scene::Scene::from_toml_str(&toml, "quad.toml")
+        .expect("quad scene parses")
+        .frame(0.0)
+}

@@ -2,8 +2,8 @@
 //! casters: the Stanford bunny (3 674 triangles), three UV spheres 128 × 64 (16 128 each),
 //! three tori 128 × 64 (16 384 each) and 23 pens with 64 sides (256 each): 107 098 triangles
 //! in 30 casters. Each iteration computes every caster's silhouette (light-facing test, edge
-//! classification; loops are linked only when asked) and its shadow planes, for a light that changes every
-//! iteration (so nothing is cached), on one thread.
+//! classification; loops are linked only when asked) and its shadow planes, for a light that
+//! changes every iteration (so nothing is cached), on one thread.
 //!
 //! Run: `cargo bench -p crepuscular-geometry --bench silhouettes`.
 

@@ -56,8 +56,8 @@
 //! triangle of the cluster takes the per-triangle test's answer without being tested, and no edge
 //! inside the cluster is a silhouette edge. Only the clusters near the terminator are tested
 //! triangle by triangle, and only their inner edges and the edges between two clusters not
-//! decided alike are classified. The facing flags and the set of silhouette edges are exactly those of the
-//! per-triangle test; the edges come out cluster by cluster.
+//! decided alike are classified. The facing flags and the set of silhouette edges are exactly
+//! those of the per-triangle test; the edges come out cluster by cluster.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -412,29 +412,31 @@ impl Caster {
 
     /// The world-space bound of a cluster (module doc), from the triangle planes.
     fn cluster_bound(&self, cluster: &Cluster) -> ClusterBound {
-        let [start, end] = cluster.triangles;
-        let triangles = &self.cluster_triangles[start as usize..end as usize];
         if self.clusters.len() == 1 && self.planes.len() < CLUSTER_MIN_TRIANGLES {
             return ClusterBound::NEVER;
         }
-        let unit = |t: u32| {
-            let [x, y, z, d] = self.planes[self.slot[t as usize] as usize];
-            let n = DVec3::new(x, y, z);
-            let len = n.length();
-            (n / len, d / len)
-        };
+        let range = cluster.triangles[0] as usize..cluster.triangles[1] as usize;
+        let triangles = &self.cluster_triangles[range.clone()];
+        // The unit planes (n̂, d̂) of the cluster's triangles, in `triangles` order.
+        let unit: Vec<(DVec3, f64)> = self.planes[range]
+            .iter()
+            .map(|&[x, y, z, d]| {
+                let n = DVec3::new(x, y, z);
+                let len = n.length();
+                (n / len, d / len)
+            })
+            .collect();
         let corners = |t: u32| self.world.triangles[t as usize].map(|i| self.position(i));
         let (mut sum, mut centre) = (DVec3::ZERO, DVec3::ZERO);
-        for &t in triangles {
-            sum += unit(t).0;
+        for (&t, &(n, _)) in triangles.iter().zip(&unit) {
+            sum += n;
             let [a, b, c] = corners(t);
             centre += (a + b + c) / 3.0;
         }
         centre /= triangles.len() as f64;
         let axis = sum.normalize_or_zero();
         let (mut spread, mut lo, mut hi, mut radius) = (0.0f64, f64::MAX, f64::MIN, 0.0f64);
-        for &t in triangles {
-            let (n, d) = unit(t);
+        for (&t, &(n, d)) in triangles.iter().zip(&unit) {
             spread = spread.max((n - axis).length());
             let g = n.dot(centre) - d;
             lo = lo.min(g);
@@ -676,8 +678,8 @@ impl Caster {
             }
         };
         // Clusters decided as a whole keep their flags (false, or all true) and have no
-        // silhouette edge inside; the others are tested triangle by triangle, with the same
-        // f64 expressions as always.
+        // silhouette edge inside; the others are tested triangle by triangle
+        // (`LightSource::above`, the per-triangle test of `Caster::faces`).
         let mut decided = std::mem::take(&mut out.decided);
         decided.clear();
         for (cluster, bound) in self.clusters.iter().zip(&self.cluster_bounds) {
@@ -690,18 +692,8 @@ impl Caster {
                 Some(true) => triangles.iter().for_each(|&t| facing[t as usize] = true),
                 Some(false) => {}
                 None => {
-                    let planes = &self.planes[start..end];
-                    match light {
-                        LightSource::Point(s) => {
-                            for (&t, &[x, y, z, d]) in triangles.iter().zip(planes) {
-                                facing[t as usize] = x * s.x + y * s.y + z * s.z > d;
-                            }
-                        }
-                        LightSource::Directional(t) => {
-                            for (&i, &[x, y, z, _]) in triangles.iter().zip(planes) {
-                                facing[i as usize] = -(x * t.x + y * t.y + z * t.z) > 0.0;
-                            }
-                        }
+                    for (&t, &plane) in triangles.iter().zip(&self.planes[start..end]) {
+                        facing[t as usize] = light.above(plane);
                     }
                     let [e0, e1] = cluster.edges;
                     classify(&mut edges, facing, [e0 as usize, e1 as usize]);
@@ -791,64 +783,48 @@ fn build_clusters(
         }
         ranges.push([start as u32, order.len() as u32]);
     }
-    // A stable counting sort of the edges by cluster (the edges between clusters last).
-    let cross = ranges.len();
-    let bucket = |[t0, t1]: [u32; 2]| {
+    // One stable sort of the edges: each cluster's inner edges, cluster by cluster, then the
+    // edges between clusters grouped by their two clusters; each group in its old order.
+    let cross = ranges.len() as u32;
+    let key = |&[t0, t1]: &[u32; 2]| {
         let (a, b) = (of[t0 as usize], of[t1 as usize]);
-        if a == b { a as usize } else { cross }
-    };
-    let mut starts = vec![0u32; cross + 2];
-    for &e in triangles.iter() {
-        starts[bucket(e) + 1] += 1;
-    }
-    for k in 1..starts.len() {
-        starts[k] += starts[k - 1];
-    }
-    let mut cursor = starts.clone();
-    let mut sorted_triangles = vec![[0u32; 2]; triangles.len()];
-    let mut sorted_vertices = vec![[0u32; 2]; vertices.len()];
-    for (&e, &v) in triangles.iter().zip(vertices.iter()) {
-        let b = bucket(e);
-        let slot = cursor[b] as usize;
-        cursor[b] += 1;
-        sorted_triangles[slot] = e;
-        sorted_vertices[slot] = v;
-    }
-    // The edges between clusters, grouped by their two clusters (stable).
-    let first_cross = starts[cross] as usize;
-    let pair_of = |[t0, t1]: [u32; 2]| {
-        let (a, b) = (of[t0 as usize], of[t1 as usize]);
-        [a.min(b), a.max(b)]
-    };
-    let mut tail: Vec<([u32; 2], [u32; 2], [u32; 2])> = sorted_triangles[first_cross..]
-        .iter()
-        .zip(&sorted_vertices[first_cross..])
-        .map(|(&e, &v)| (pair_of(e), e, v))
-        .collect();
-    tail.sort_by_key(|&(key, _, _)| key);
-    let mut pairs: Vec<ClusterPair> = Vec::new();
-    for (k, &(key, e, v)) in tail.iter().enumerate() {
-        let slot = first_cross + k;
-        sorted_triangles[slot] = e;
-        sorted_vertices[slot] = v;
-        match pairs.last_mut() {
-            Some(p) if p.clusters == key => p.edges[1] = slot as u32 + 1,
-            _ => pairs.push(ClusterPair {
-                clusters: key,
-                edges: [slot as u32, slot as u32 + 1],
-            }),
+        if a == b {
+            (a, [0, 0])
+        } else {
+            (cross, [a.min(b), a.max(b)])
         }
-    }
-    *triangles = sorted_triangles;
-    *vertices = sorted_vertices;
-    let clusters = ranges
+    };
+    let mut by_key: Vec<u32> = (0..triangles.len() as u32).collect();
+    by_key.sort_by_key(|&e| key(&triangles[e as usize]));
+    *triangles = by_key.iter().map(|&e| triangles[e as usize]).collect();
+    *vertices = by_key.iter().map(|&e| vertices[e as usize]).collect();
+    let mut clusters: Vec<Cluster> = ranges
         .iter()
-        .enumerate()
-        .map(|(k, &r)| Cluster {
+        .map(|&r| Cluster {
             triangles: r,
-            edges: [starts[k], starts[k + 1]],
+            edges: [0, 0],
         })
         .collect();
+    let mut pairs: Vec<ClusterPair> = Vec::new();
+    for (e, edge) in triangles.iter().enumerate() {
+        let e = e as u32;
+        match key(edge) {
+            (k, _) if k < cross => {
+                let c = &mut clusters[k as usize];
+                if c.edges[1] == 0 {
+                    c.edges[0] = e;
+                }
+                c.edges[1] = e + 1;
+            }
+            (_, pair) => match pairs.last_mut() {
+                Some(p) if p.clusters == pair => p.edges[1] = e + 1,
+                _ => pairs.push(ClusterPair {
+                    clusters: pair,
+                    edges: [e, e + 1],
+                }),
+            },
+        }
+    }
     (clusters, order, pairs)
 }
 

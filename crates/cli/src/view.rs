@@ -854,20 +854,14 @@ impl App {
         let tone_mapping = last.tone_mapping;
         let format = gpu.config.format;
         let device = &gpu.context.device;
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("view ui screenshot"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
+        let texture = gpu::pipeline::texture_2d(
+            device,
+            "view ui screenshot",
+            width,
+            height,
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("view ui screenshot"),

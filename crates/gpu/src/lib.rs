@@ -47,7 +47,8 @@
 //! * [`shaders`]: every WGSL source as compiled, for validation.
 //! * [`buffers`]: the frame-data buffers kept and rewritten across frames.
 //! * [`timing`]: stage names, GPU timestamps per pass, what each pass used.
-//! * `pipeline` (private): the descriptor helpers the passes share.
+//! * [`pipeline`]: the descriptor helpers the passes share (public only those a caller needs
+//!   for a full-screen pass of its own, such as the viewer's blit).
 
 pub mod border;
 pub mod buffers;
@@ -56,7 +57,7 @@ mod error;
 pub mod frame_data;
 pub mod gamma;
 pub mod march;
-mod pipeline;
+pub mod pipeline;
 pub mod planes_compute;
 pub mod planes_exact;
 pub mod planes_paper;

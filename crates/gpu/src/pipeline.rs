@@ -1,13 +1,43 @@
-//! Descriptor helpers shared by the passes: bind-group layout entries, pipeline layouts,
-//! render and compute pipelines, colour and depth attachments.
+//! Descriptor helpers shared by the passes: 2D textures, bind-group layout entries, pipeline
+//! layouts, render and compute pipelines, colour and depth attachments.
 //!
 //! wgpu's descriptors are explicit by design; the passes of this crate fill most of their
 //! fields the same way (one vertex buffer or none, triangle lists, no culling, no
 //! multisampling, no pipeline cache). These helpers hold those choices once, so that a pass's
 //! file says only what is particular to it.
+//!
+//! Most are internal to the crate. The few that are public ([`texture_2d`], [`entry`],
+//! [`texture`], [`bind_group`], [`fullscreen_pipeline`], [`fullscreen_pass`]) are the ones a
+//! caller needs to write a full-screen pass like [`crate::ToneMapPass`] (the viewer's blit).
+
+/// A `width` × `height` 2D texture of `format` and `usage`: one mip level, one sample, one
+/// layer, no extra view formats.
+pub fn texture_2d(
+    device: &wgpu::Device,
+    label: &str,
+    width: u32,
+    height: u32,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
 
 /// A bind-group layout entry of `ty` visible to `visibility`.
-pub(crate) fn entry(
+pub fn entry(
     binding: u32,
     visibility: wgpu::ShaderStages,
     ty: wgpu::BindingType,
@@ -39,7 +69,7 @@ pub(crate) fn storage(read_only: bool) -> wgpu::BindingType {
 }
 
 /// A sampled (not multisampled) texture binding.
-pub(crate) fn texture(
+pub fn texture(
     sample_type: wgpu::TextureSampleType,
     view_dimension: wgpu::TextureViewDimension,
 ) -> wgpu::BindingType {
@@ -179,6 +209,58 @@ pub(crate) fn render_pipeline(
     })
 }
 
+/// The pipeline of a full-screen pass: `vs` draws one triangle covering the target without
+/// vertex buffers, `fs` writes one colour target of `format` without blending; one bind group
+/// of `layout`. `label` names the pipeline and its layout.
+pub fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    module: &wgpu::ShaderModule,
+    vs: &str,
+    fs: &str,
+    format: wgpu::TextureFormat,
+    layout: &wgpu::BindGroupLayout,
+) -> wgpu::RenderPipeline {
+    render_pipeline(
+        device,
+        RenderPipelineDesc {
+            label,
+            module,
+            vs,
+            fs: Some(fs),
+            buffers: &[],
+            targets: &[color_target(format, None)],
+            depth_stencil: None,
+            layouts: &[layout],
+        },
+    )
+}
+
+/// Records a full-screen pass labelled `label`: clears `target` to black, then draws one
+/// triangle (three vertices, one instance) with `pipeline` and `bind_group` as group 0.
+pub fn fullscreen_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    target: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    bind_group: &wgpu::BindGroup,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(color_attachment(
+            target,
+            wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+        ))],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind_group, &[]);
+    pass.draw(0..3, 0..1);
+}
+
 /// A depth-stencil state of `format` with the depth test `compare`, depth writes `write`
 /// and `stencil`, without depth bias.
 pub(crate) fn depth_state(
@@ -224,7 +306,7 @@ pub(crate) fn read_only_depth(
 }
 
 /// A bind group of `layout` binding each `(binding, resource)` pair.
-pub(crate) fn bind_group(
+pub fn bind_group(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::BindGroupLayout,

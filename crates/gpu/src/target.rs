@@ -12,6 +12,7 @@
 //! `half` crate), row 0 at the top, as the CPU renderers store images.
 
 use crate::GpuContext;
+use crate::pipeline::{bind_group, texture_2d};
 
 /// The floating-point format of the radiance target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,26 +95,20 @@ pub struct HdrTarget {
 impl HdrTarget {
     /// A `width` × `height` radiance target.
     pub fn new(context: &GpuContext, width: u32, height: u32, format: HdrFormat) -> HdrTarget {
-        let texture = context.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("hdr radiance target"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: format.texture_format(),
+        let texture = texture_2d(
+            &context.device,
+            "hdr radiance target",
+            width,
+            height,
+            format.texture_format(),
             // STORAGE_BINDING: the compute mode writes the radiance from a compute shader
             // (rgba16float and rgba32float are write-only storage formats of core WebGPU).
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::STORAGE_BINDING
                 | wgpu::TextureUsages::COPY_SRC
                 | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
+        );
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         HdrTarget {
             texture,
@@ -330,23 +325,11 @@ impl FrameTargets {
         gbuffer_layout: &wgpu::BindGroupLayout,
     ) -> FrameTargets {
         let device = &context.device;
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC;
         let texture = |label: &str, format: wgpu::TextureFormat| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            })
+            texture_2d(device, label, width, height, format, usage)
         };
         let position = texture(
             "gbuffer position+distance",
@@ -363,7 +346,7 @@ impl FrameTargets {
         };
         let gbuffer_position = position.create_view(&Default::default());
         let gbuffer_normal = normal.create_view(&Default::default());
-        let gbuffer_group = crate::pipeline::bind_group(
+        let gbuffer_group = bind_group(
             device,
             "gbuffer bind group",
             gbuffer_layout,

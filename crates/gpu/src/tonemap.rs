@@ -11,10 +11,7 @@
 use scene::tonemap::{ToneMap, ToneMapping};
 
 use crate::GpuContext;
-use crate::pipeline::{
-    self, RenderPipelineDesc, bind_group, color_attachment, color_target, entry, render_pipeline,
-    texture,
-};
+use crate::pipeline::{self, bind_group, entry, fullscreen_pass, fullscreen_pipeline, texture};
 
 /// Rust twin of `ToneMapUniform` in `tonemap.wgsl`.
 #[repr(C)]
@@ -68,18 +65,14 @@ impl ToneMapPass {
                 entry(1, fragment, texture(float, wgpu::TextureViewDimension::D2)),
             ],
         });
-        let pipeline = render_pipeline(
+        let pipeline = fullscreen_pipeline(
             device,
-            RenderPipelineDesc {
-                label: "tonemap pipeline",
-                module: &module,
-                vs: "vs_fullscreen",
-                fs: Some("fs_tonemap"),
-                buffers: &[],
-                targets: &[color_target(output, None)],
-                depth_stencil: None,
-                layouts: &[&layout],
-            },
+            "tonemap pipeline",
+            &module,
+            "vs_fullscreen",
+            "fs_tonemap",
+            output,
+            &layout,
         );
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tonemap uniform"),
@@ -119,22 +112,7 @@ impl ToneMapPass {
             ],
         );
         encoder.push_debug_group("tonemap");
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("tonemap pass"),
-                color_attachments: &[Some(color_attachment(
-                    output,
-                    wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                ))],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.draw(0..3, 0..1);
-        }
+        fullscreen_pass(encoder, "tonemap pass", output, &self.pipeline, &bind_group);
         encoder.pop_debug_group();
     }
 }

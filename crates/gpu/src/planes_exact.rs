@@ -17,7 +17,7 @@ use crate::pipeline::{
 };
 use crate::scene_pass::{ScenePass, Stream, scene_wgsl};
 use crate::target::{BLEND_ADD, FrameTargets, HdrFormat, ReadbackError, read_words};
-use crate::timing::{PassRecord, PassTimer};
+use crate::timing::{FrameEncoder, PassRecord};
 
 /// The complete WGSL of the exact-mode module.
 pub fn exact_wgsl() -> String {
@@ -256,65 +256,60 @@ impl ExactPass {
     /// Stage 5 of one light (its uniform at `offset`): appends the crossings of `flips`,
     /// then resolves them into the radiance target. With `work` the resolve runs over every
     /// pixel, so that it counts each pixel's stage-4 Γ too.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn encode_light(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer<'_>,
-        log: &mut Vec<PassRecord>,
-        targets: &FrameTargets,
-        world: &wgpu::BindGroup,
+        f: &mut FrameEncoder<'_>,
         offset: &[u32],
         flips: Stream<'_>,
         work: bool,
     ) {
         let lists = self.lists.as_ref().expect("ensure_lists runs first");
-        encoder.clear_buffer(&lists.heads, 0, None);
+        f.encoder.clear_buffer(&lists.heads, 0, None);
         {
             let label = "exact: append crossings";
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            let mut pass = f.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(label),
                 color_attachments: &[],
-                depth_stencil_attachment: Some(read_only_depth(&targets.depth_view)),
-                timestamp_writes: timer.render(5, label),
+                depth_stencil_attachment: Some(read_only_depth(&f.targets.depth_view)),
+                timestamp_writes: f.timer.render(5, label),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            log.push(PassRecord {
+            f.log.push(PassRecord {
                 resources: LIST_RESOURCES.to_vec(),
                 ..PassRecord::render(label, true, false)
             });
             if let Some((buffer, count)) = flips {
                 pass.set_pipeline(&self.append);
-                pass.set_bind_group(0, world, offset);
-                pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+                pass.set_bind_group(0, f.world, offset);
+                pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
                 pass.set_bind_group(2, &lists.append_group, &[]);
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(0..count, 0..1);
             }
         }
         let label = "exact: resolve";
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        let mut pass = f.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
             color_attachments: &[Some(color_attachment(
-                &targets.hdr.view,
+                &f.targets.hdr.view,
                 wgpu::LoadOp::Load,
             ))],
             depth_stencil_attachment: None,
-            timestamp_writes: timer.render(5, label),
+            timestamp_writes: f.timer.render(5, label),
             occlusion_query_set: None,
             multiview_mask: None,
         });
         let mut resources = LIST_RESOURCES.to_vec();
         resources.push("stencil view");
-        log.push(PassRecord {
+        f.log.push(PassRecord {
             resources,
             ..PassRecord::render(label, false, true)
         });
         if flips.is_some() || work {
             pass.set_pipeline(&self.resolve);
-            pass.set_bind_group(0, world, offset);
-            pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+            pass.set_bind_group(0, f.world, offset);
+            pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
             pass.set_bind_group(2, &lists.resolve_group, &[]);
             pass.draw(0..3, 0..1);
         }

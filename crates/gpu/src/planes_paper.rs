@@ -19,7 +19,7 @@ use crate::pipeline::{
 };
 use crate::scene_pass::{ScenePass, Stream, scene_wgsl};
 use crate::target::{BLEND_ADD, FrameTargets, HdrFormat, ReadbackError, read_words};
-use crate::timing::{PassRecord, PassTimer};
+use crate::timing::{FrameEncoder, PassRecord};
 
 /// The complete WGSL of the paper-mode module.
 pub fn paper_wgsl() -> String {
@@ -264,14 +264,9 @@ impl PaperPass {
     /// its stencil rule on the light's shadow-volume count. With `work` (after
     /// [`PaperPass::begin_frame`]) the light's stage-4 Γ evaluations and the planes'
     /// fragments are counted first, by passes of their own.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn encode_light(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer<'_>,
-        log: &mut Vec<PassRecord>,
-        targets: &FrameTargets,
-        world: &wgpu::BindGroup,
+        f: &mut FrameEncoder<'_>,
         offset: &[u32],
         planes: Stream<'_>,
         work: bool,
@@ -286,59 +281,59 @@ impl PaperPass {
                 .as_ref()
                 .expect("begin_frame made the counters");
             let label = "paper: count lit Γ";
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            let mut pass = f.encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(label),
                 timestamp_writes: None,
             });
-            log.push(PassRecord::compute(label, &["stencil view"]));
+            f.log.push(PassRecord::compute(label, &["stencil view"]));
             pass.set_pipeline(&counting.lit_count);
-            pass.set_bind_group(0, world, offset);
-            pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+            pass.set_bind_group(0, f.world, offset);
+            pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
             pass.set_bind_group(2, &work.lit_group, &[]);
-            pass.dispatch_workgroups(targets.width.div_ceil(8), targets.height.div_ceil(8), 1);
+            pass.dispatch_workgroups(f.targets.width.div_ceil(8), f.targets.height.div_ceil(8), 1);
             drop(pass);
             let label = "paper: count fragments";
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            let mut pass = f.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(label),
                 color_attachments: &[],
-                depth_stencil_attachment: Some(read_only_depth(&targets.depth_view)),
+                depth_stencil_attachment: Some(read_only_depth(&f.targets.depth_view)),
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            log.push(PassRecord::render(label, true, false));
+            f.log.push(PassRecord::render(label, true, false));
             if let Some((buffer, count)) = planes {
                 pass.set_pipeline(&counting.fragments);
-                pass.set_bind_group(0, world, offset);
-                pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+                pass.set_bind_group(0, f.world, offset);
+                pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
                 pass.set_bind_group(2, &work.group, &[]);
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(0..count, 0..1);
             }
         }
         let label = "paper: sorted shadow planes";
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        let mut pass = f.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
             color_attachments: &[Some(color_attachment(
-                &targets.hdr.view,
+                &f.targets.hdr.view,
                 wgpu::LoadOp::Load,
             ))],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth_view,
+                view: &f.targets.depth_view,
                 depth_ops: None,
                 stencil_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Load,
                     store: wgpu::StoreOp::Store,
                 }),
             }),
-            timestamp_writes: timer.render(5, label),
+            timestamp_writes: f.timer.render(5, label),
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        log.push(PassRecord::render(label, true, true));
+        f.log.push(PassRecord::render(label, true, true));
         if let Some((buffer, count)) = planes {
-            pass.set_bind_group(0, world, offset);
-            pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+            pass.set_bind_group(0, f.world, offset);
+            pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
             pass.set_stencil_reference(1);
             pass.set_vertex_buffer(0, buffer.slice(..));
             pass.set_pipeline(&self.pipeline);

@@ -66,7 +66,7 @@ use crate::planes_paper::PaperPass;
 use crate::scene_pass::{ScenePass, Stream};
 use crate::target::{FrameTargets, HdrFormat, HdrTarget};
 use crate::timing::{
-    PassRecord, PassTime, PassTimer, PassTiming, StageTime, Timestamps, stage_times,
+    FrameEncoder, PassRecord, PassTime, PassTimer, PassTiming, StageTime, Timestamps, stage_times,
     submit_and_wait,
 };
 use crate::{Distribution, GpuContext, WorkCounters};
@@ -558,53 +558,56 @@ impl Renderer {
         fn stream(b: &crate::buffers::StreamBuffer, count: usize) -> Stream<'_> {
             b.non_empty().map(|buffer| (buffer, count as u32))
         }
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("frame encoder"),
-        });
-        let mut timer = PassTimer::new(self.timestamps.as_ref());
-        let mut log = Vec::new();
+        let mut f = FrameEncoder {
+            encoder: device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame encoder"),
+            }),
+            timer: PassTimer::new(self.timestamps.as_ref()),
+            log: Vec::new(),
+            targets: t,
+            world: &world,
+        };
         if mode == ShadowMode::Exact {
-            self.exact.begin_frame(&mut encoder, work);
+            self.exact.begin_frame(&mut f.encoder, work);
         }
         if mode == ShadowMode::Paper && work {
             self.paper
-                .begin_frame(context, &mut encoder, &self.scene, t);
+                .begin_frame(context, &mut f.encoder, &self.scene, t);
         }
 
         // Stage 3: depth pre-pass into the G-buffer (the stencil aspect is cleared only for
         // the modes with stencil volumes).
         let stencil = matches!(mode, ShadowMode::Exact | ShadowMode::Paper);
         let objects = stream(&self.buffers.objects, g.objects.len());
-        log.push(
-            self.scene
-                .encode_prepass(&mut encoder, &mut timer, t, &world, objects, stencil),
-        );
+        self.scene.encode_prepass(&mut f, objects, stencil);
 
         match mode {
             ShadowMode::March => {
                 // Stage 5, with the fog and stages 3–4 folded in: shadow maps, then the march.
                 let pass = self.march.as_mut().expect("built before the frame");
+                let timer = &mut f.timer;
                 pass.encode_maps(
                     context,
-                    &mut encoder,
+                    &mut f.encoder,
                     |label| timer.next(5, label).map(|w| w.writes()),
                     frame,
                     &options.march,
                     work,
                 )?;
-                log.push(PassRecord {
+                f.log.push(PassRecord {
                     label: "march: shadow maps",
                     compute: false,
                     depth: true,
                     stencil: false,
                     resources: vec![crate::march::RESOURCES[3]],
                 });
-                let timed = timer
+                let timed = f
+                    .timer
                     .next(5, "march: ray march")
                     .map(|w| w.compute_writes());
                 pass.encode_march(
                     context,
-                    &mut encoder,
+                    &mut f.encoder,
                     timed,
                     &world,
                     &t.gbuffer_group,
@@ -614,7 +617,7 @@ impl Renderer {
                     options.march.pcf,
                     work,
                 );
-                log.push(PassRecord::compute(
+                f.log.push(PassRecord::compute(
                     "march: ray march",
                     &crate::march::RESOURCES,
                 ));
@@ -622,9 +625,10 @@ impl Renderer {
             ShadowMode::Compute => {
                 // Stage 5, with the fog and stages 3–4 folded in.
                 let pass = self.compute.as_mut().expect("built before the frame");
+                let timer = &mut f.timer;
                 pass.encode(
                     context,
-                    &mut encoder,
+                    &mut f.encoder,
                     |label| timer.next(5, label).map(|w| w.compute_writes()),
                     &world,
                     &t.gbuffer_group,
@@ -633,7 +637,7 @@ impl Renderer {
                     work,
                 );
                 for label in ["compute: bin flip surfaces", "compute: shade"] {
-                    log.push(PassRecord::compute(
+                    f.log.push(PassRecord::compute(
                         label,
                         &crate::planes_compute::RESOURCES,
                     ));
@@ -641,49 +645,29 @@ impl Renderer {
             }
             ShadowMode::Exact | ShadowMode::Paper => {
                 // Stage 3: ambient fog (clears the radiance target).
-                log.push(self.scene.encode_fog(&mut encoder, &mut timer, t, &world));
+                self.scene.encode_fog(&mut f);
                 for (li, (lg, b)) in g.per_light.iter().zip(&self.buffers.per_light).enumerate() {
                     let offset = light_offset(li);
                     // Stages 3–4: the light's stencil shadow volume, Blinn–Phong and Γ(O→P)
                     // where lit.
                     self.scene.encode_light(
-                        &mut encoder,
-                        &mut timer,
-                        &mut log,
-                        t,
-                        &world,
+                        &mut f,
                         &offset,
                         stream(&b.volume, lg.volume.len()),
                         stream(&b.dark_caps, lg.dark_caps.len()),
                     );
                     // Stage 5: the light's shadow planes.
                     if mode == ShadowMode::Exact {
-                        self.exact.encode_light(
-                            &mut encoder,
-                            &mut timer,
-                            &mut log,
-                            t,
-                            &world,
-                            &offset,
-                            stream(&b.flips, lg.flips.len()),
-                            work,
-                        );
+                        let flips = stream(&b.flips, lg.flips.len());
+                        self.exact.encode_light(&mut f, &offset, flips, work);
                     } else {
-                        self.paper.encode_light(
-                            &mut encoder,
-                            &mut timer,
-                            &mut log,
-                            t,
-                            &world,
-                            &offset,
-                            stream(&b.paper, lg.paper.len()),
-                            work,
-                        );
+                        let planes = stream(&b.paper, lg.paper.len());
+                        self.paper.encode_light(&mut f, &offset, planes, work);
                     }
                 }
             }
         }
-        let timings = submit_and_wait(context, self.timestamps.as_ref(), encoder, timer)?;
-        Ok((timings, log))
+        let timings = submit_and_wait(context, self.timestamps.as_ref(), f.encoder, f.timer)?;
+        Ok((timings, f.log))
     }
 }

@@ -18,8 +18,8 @@ use crate::pipeline::{
     RenderPipelineDesc, color_attachment, color_target, depth_state, entry, read_only_depth,
     render_pipeline, shader, storage, texture, uniform, vertex_buffer,
 };
-use crate::target::{BLEND_ADD, FrameTargets, HdrFormat};
-use crate::timing::{PassRecord, PassTimer};
+use crate::target::{BLEND_ADD, HdrFormat};
+use crate::timing::{FrameEncoder, PassRecord};
 
 /// A vertex stream to draw: its buffer and vertex count, none when the stream is empty.
 pub(crate) type Stream<'a> = Option<(&'a wgpu::Buffer, u32)>;
@@ -235,13 +235,10 @@ impl ScenePass {
     /// without stencil volumes leave that aspect untouched).
     pub(crate) fn encode_prepass(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer<'_>,
-        targets: &FrameTargets,
-        world: &wgpu::BindGroup,
+        f: &mut FrameEncoder<'_>,
         objects: Stream<'_>,
         stencil: bool,
-    ) -> PassRecord {
+    ) {
         let label = "depth pre-pass";
         // Background pixels: distance −1 (gbuffer position w), normal and material 0.
         let background = wgpu::Color {
@@ -250,20 +247,20 @@ impl ScenePass {
             b: 0.0,
             a: -1.0,
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        let mut pass = f.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
             color_attachments: &[
                 Some(color_attachment(
-                    &targets.gbuffer_position,
+                    &f.targets.gbuffer_position,
                     wgpu::LoadOp::Clear(background),
                 )),
                 Some(color_attachment(
-                    &targets.gbuffer_normal,
+                    &f.targets.gbuffer_normal,
                     wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
                 )),
             ],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth_view,
+                view: &f.targets.depth_view,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(0.0),
                     store: wgpu::StoreOp::Store,
@@ -273,80 +270,71 @@ impl ScenePass {
                     store: wgpu::StoreOp::Store,
                 }),
             }),
-            timestamp_writes: timer.render(3, label),
+            timestamp_writes: f.timer.render(3, label),
             occlusion_query_set: None,
             multiview_mask: None,
         });
         if let Some((buffer, count)) = objects {
             pass.set_pipeline(&self.prepass);
-            pass.set_bind_group(0, world, &[0]);
+            pass.set_bind_group(0, f.world, &[0]);
             pass.set_vertex_buffer(0, buffer.slice(..));
             pass.draw(0..count, 0..1);
         }
-        PassRecord::render(label, true, stencil)
+        drop(pass);
+        f.log.push(PassRecord::render(label, true, stencil));
     }
 
     /// Stage 3: the ambient fog, clearing the radiance target.
-    pub(crate) fn encode_fog(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer<'_>,
-        targets: &FrameTargets,
-        world: &wgpu::BindGroup,
-    ) -> PassRecord {
+    pub(crate) fn encode_fog(&self, f: &mut FrameEncoder<'_>) {
         let label = "ambient fog";
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        let mut pass = f.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
             color_attachments: &[Some(color_attachment(
-                &targets.hdr.view,
+                &f.targets.hdr.view,
                 wgpu::LoadOp::Clear(wgpu::Color::BLACK),
             ))],
-            depth_stencil_attachment: Some(read_only_depth(&targets.depth_view)),
-            timestamp_writes: timer.render(3, label),
+            depth_stencil_attachment: Some(read_only_depth(&f.targets.depth_view)),
+            timestamp_writes: f.timer.render(3, label),
             occlusion_query_set: None,
             multiview_mask: None,
         });
         pass.set_pipeline(&self.fog);
-        pass.set_bind_group(0, world, &[0]);
-        pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+        pass.set_bind_group(0, f.world, &[0]);
+        pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
         pass.draw(0..3, 0..1);
-        PassRecord::render(label, true, false)
+        drop(pass);
+        f.log.push(PassRecord::render(label, true, false));
     }
 
     /// Stages 3–4 of one light (its uniform at `offset`): the stencil shadow volume of
     /// `volume` (sides and front caps) and `dark_caps`, then Blinn–Phong and Γ(O→P) where
     /// the count is 0.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn encode_light(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer<'_>,
-        log: &mut Vec<PassRecord>,
-        targets: &FrameTargets,
-        world: &wgpu::BindGroup,
+        f: &mut FrameEncoder<'_>,
         offset: &[u32],
         volume: Stream<'_>,
         dark_caps: Stream<'_>,
     ) {
         {
             let label = "shadow volumes";
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            let mut pass = f.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(label),
                 color_attachments: &[],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.depth_view,
+                    view: &f.targets.depth_view,
                     depth_ops: None,
                     stencil_ops: Some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(0),
                         store: wgpu::StoreOp::Store,
                     }),
                 }),
-                timestamp_writes: timer.render(3, label),
+                timestamp_writes: f.timer.render(3, label),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            log.push(PassRecord::render(label, true, true));
-            pass.set_bind_group(0, world, offset);
+            f.log.push(PassRecord::render(label, true, true));
+            pass.set_bind_group(0, f.world, offset);
             for (pipeline, stream) in [(&self.volume, volume), (&self.dark_cap, dark_caps)] {
                 if let Some((buffer, count)) = stream {
                     pass.set_pipeline(pipeline);
@@ -359,23 +347,23 @@ impl ScenePass {
             (3, "blinn-phong", &self.surface_light),
             (4, "gamma on lit surfaces", &self.lit_gamma),
         ] {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            let mut pass = f.encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(label),
                 color_attachments: &[Some(color_attachment(
-                    &targets.hdr.view,
+                    &f.targets.hdr.view,
                     wgpu::LoadOp::Load,
                 ))],
-                depth_stencil_attachment: Some(read_only_depth(&targets.depth_view)),
-                timestamp_writes: timer.render(stage, label),
+                depth_stencil_attachment: Some(read_only_depth(&f.targets.depth_view)),
+                timestamp_writes: f.timer.render(stage, label),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
             pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, world, offset);
-            pass.set_bind_group(1, &targets.gbuffer_group, &[]);
+            pass.set_bind_group(0, f.world, offset);
+            pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
             pass.set_stencil_reference(0);
             pass.draw(0..3, 0..1);
-            log.push(PassRecord::render(label, true, true));
+            f.log.push(PassRecord::render(label, true, true));
         }
     }
 }

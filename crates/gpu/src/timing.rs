@@ -7,7 +7,7 @@
 
 use crate::GpuContext;
 use crate::frame_data::CpuStageTimes;
-use crate::target::{ReadbackError, read_buffer};
+use crate::target::{FrameTargets, ReadbackError, read_buffer};
 
 /// The paper's stage names (its Table 1), in stage order 1–5.
 pub const STAGE_NAMES: [&str; 5] = [
@@ -161,6 +161,21 @@ pub(crate) fn submit_and_wait(
         context.wait_idle();
     }
     Ok(out)
+}
+
+/// What every pass of a frame records into: the command encoder, the timestamp queries, the
+/// log of what each pass used, and the frame's targets and world bind group.
+pub(crate) struct FrameEncoder<'a> {
+    /// The frame's command encoder.
+    pub(crate) encoder: wgpu::CommandEncoder,
+    /// The timestamp-query pairs of the timed passes.
+    pub(crate) timer: PassTimer<'a>,
+    /// One record per pass, in pass order.
+    pub(crate) log: Vec<PassRecord>,
+    /// The radiance target, the G-buffer and the depth-stencil buffer.
+    pub(crate) targets: &'a FrameTargets,
+    /// The world bind group (frame uniform, lights, media).
+    pub(crate) world: &'a wgpu::BindGroup,
 }
 
 /// Hands out timestamp-query pairs, one per timed pass, and remembers each pass's stage.

@@ -195,47 +195,56 @@ fn seg_prefactor(s: Seg) -> f32 {
     return exp(-s.kt * (s.x_a + s.r_a)) / s.h;
 }
 
-// The geometry of one φ-form node, for the evaluators that need the node's distance x along
-// the ray (a bounded medium's light path, the renderer's per-piece sums in world.wgsl):
-// φ = φ_b + half (1 + node), ψ = π − φ = ψ_a + half (1 − node), sin(φ/2), sin(ψ/2), and
-// x = d + h cot φ, with cos φ and sin φ taken from ψ above π/2, where φ near π carries f32's
-// absolute rounding (see `fog_phi_node`, whose x is rounded in its own order).
+// One node of the φ-form rule (scatter gl.rs, `phi_rule!` and its `PhiNode`, node for node):
+// φ = φ_b + half (1 + node), δ = φ_a − φ = half (1 − node), ψ = π − φ = ψ_a + δ (from ψ_a,
+// accurate at the forward peak), sin(φ/2), and the phase function's arguments w = sin²(φ/2)
+// and w̄: sin²(ψ/2) for Henyey–Greenstein, whose denominator needs it at the forward peak,
+// 1 − w for the other phases. Every φ-form evaluator here starts from it: the homogeneous
+// `gl_node`, a bounded medium's light path, the height fog, and world.wgsl's per-piece sums.
 struct PhiNode {
     phi: f32,
+    psi: f32,
+    delta: f32,
     sh: f32,
-    ch: f32,
-    x: f32,
+    w: f32,
+    w_bar: f32,
 }
 
-fn phi_node(s: Seg, half: f32, node: f32) -> PhiNode {
+fn phi_node(s: Seg, phase: PhaseParams, half: f32, node: f32) -> PhiNode {
     var out: PhiNode;
+    out.delta = half * (1.0 - node);
     out.phi = s.phi_b + half * (1.0 + node);
-    let psi = s.psi_a + half * (1.0 - node);
+    out.psi = s.psi_a + out.delta;
     out.sh = sin_acc(0.5 * out.phi);
-    out.ch = sin_acc(0.5 * psi);
-    var sin_phi = sin_acc(out.phi);
-    var cos_phi = cos_acc(out.phi);
-    if out.phi > 0.5 * PI {
-        sin_phi = sin_acc(psi);
-        cos_phi = -cos_acc(psi);
+    out.w = out.sh * out.sh;
+    out.w_bar = 1.0 - out.w;
+    if phase.kind == PHASE_HG {
+        let c = sin_acc(0.5 * out.psi);
+        out.w_bar = c * c;
     }
-    out.x = s.d + s.h * cos_phi / sin_phi;
     return out;
 }
 
-// One φ-form node: p(w, w̄) e^{−u (t_k − t_a)} (gl.rs, `gl_phi!`).
-fn gl_node(s: Seg, phase: PhaseParams, half: f32, k: f32, x: f32) -> f32 {
-    let dk = half * (1.0 - x);
-    let phik = s.phi_b + half * (1.0 + x);
-    let sn = sin_acc(0.5 * phik);
-    let w = sn * sn;
-    var w_bar = 1.0 - w;
-    if phase.kind == PHASE_HG {
-        let c = sin_acc(0.5 * (s.psi_a + dk));
-        w_bar = c * c;
+// The node's distance along the ray, x = d + h cot φ (PhiNode::x), with cos φ and sin φ taken
+// from ψ above π/2: in f32, φ near π carries an absolute rounding of 2.4e−7, which moves x by
+// r²/h times that (1.5e−4 at r = 7 from a light at h = 0.08), a relative 1.5e−3 in a height
+// fog's ρ where ln ρ falls by 10 per unit.
+fn phi_node_x(s: Seg, n: PhiNode) -> f32 {
+    var sin_phi = sin_acc(n.phi);
+    var cos_phi = cos_acc(n.phi);
+    if n.phi > 0.5 * PI {
+        sin_phi = sin_acc(n.psi);
+        cos_phi = -cos_acc(n.psi);
     }
-    let expo = k * sin_acc(0.5 * dk) / sn;
-    return phase_w(phase, w, w_bar) * exp(-expo);
+    return s.d + s.h * cos_phi / sin_phi;
+}
+
+// One node of the homogeneous medium: p(w, w̄) e^{−u (t_k − t_a)}, the exponent in the
+// cancellation-free k sin(δ/2)/sin(φ/2), k = u/sin(φ_a/2) (gl.rs, `j_gl_phi`).
+fn gl_node(s: Seg, phase: PhaseParams, half: f32, k: f32, x: f32) -> f32 {
+    let n = phi_node(s, phase, half, x);
+    let expo = k * sin_acc(0.5 * n.delta) / n.sh;
+    return phase_w(phase, n.w, n.w_bar) * exp(-expo);
 }
 
 fn j_gl16(s: Seg, phase: PhaseParams) -> f32 {
@@ -439,10 +448,10 @@ fn gamma_bounded_gl16(
     var weights = GL16_WEIGHTS;
     var sum = 0.0;
     for (var i = 0u; i < 16u; i++) {
-        let node = phi_node(s, half, nodes[i]);
-        let x = node.x;
+        let node = phi_node(s, phase, half, nodes[i]);
+        let x = phi_node_x(s, node);
         let r_m = shape_segment_length(shape, origin + x * dir, light);
-        sum += weights[i] * phase_w(phase, node.sh * node.sh, node.ch * node.ch)
+        sum += weights[i] * phase_w(phase, node.w, node.w_bar)
             * exp(-s.kt * (r_m + x - x_entry));
     }
     return half * sum / s.h;
@@ -678,42 +687,12 @@ fn fog_plan(
     return parts;
 }
 
-// One φ-form node of a height-fog segment (scatter height::gl_phi_parts): the distance x of the
-// node at φ = φ_b + half (1 + node) on the part [x_a, x_b] of `s`, and the phase function at its
-// angle. Above φ = π/2 (the ray's stretch before the foot of the light) cot φ comes from
-// ψ = π − φ = ψ_a + half (1 − node), as in the renderer's nodes: in f32, φ near π carries an
-// absolute rounding of 2.4e−7, which moves x by r²/h times that (1.5e−4 at r = 7 from a light
-// at h = 0.08), a relative 1.5e−3 in ρ where ln ρ falls by 10 per unit. On such a case of the
-// height grid, scatter's gamma_height_f32 (cot φ = 1/tan φ from φ) is 2.5e−4 off the f64
-// reference, this evaluator 3e−7.
-struct FogNode {
-    x: f32,
-    phase: f32,
-}
-
-fn fog_phi_node(s: Seg, phase: PhaseParams, half: f32, node: f32) -> FogNode {
-    let phi = s.phi_b + half * (1.0 + node);
-    var out: FogNode;
-    var cot: f32;
-    if phi > 0.5 * PI {
-        let psi = s.psi_a + half * (1.0 - node);
-        cot = -cos_acc(psi) / sin_acc(psi);
-    } else {
-        cot = cos_acc(phi) / sin_acc(phi);
-    }
-    out.x = clamp(s.d + s.h * cot, s.x_a, s.x_b);
-    let sh = sin_acc(0.5 * phi);
-    let wgt = sh * sh;
-    out.phase = phase_w(phase, wgt, 1.0 - wgt);
-    return out;
-}
-
 // Γ of a point light at s over [a, b] of the ray o + x w (camera at x = 0) in a height fog
 // (base, scale) filling all space, extinction kt at the base height (scatter
-// height::gamma_height_f32, node for node but for cot φ above π/2, `fog_phi_node`, and the
-// plan, made in f32 here): ∫ p ρ e^{−τ(O, X) − τ(X, S)} / r² dx by
-// Gauss–Legendre in the φ-form (`nodes` 16 or 8) on every part of fog_plan, with the
-// closed-form columns at every node, each node's value as exp(ln ρ − τ_o − τ_s).
+// height::gamma_height_f32, node for node through `phi_node`, but for the plan, made in f32
+// here): ∫ p ρ e^{−τ(O, X) − τ(X, S)} / r² dx by Gauss–Legendre in the φ-form (`nodes` 16 or
+// 8) on every part of fog_plan, with the closed-form columns at every node, each node's value
+// as exp(ln ρ − τ_o − τ_s).
 fn gamma_height(
     phase: PhaseParams,
     kt: f32,
@@ -754,16 +733,18 @@ fn gamma_height(
                 xk = nodes8[k];
                 wk = weights8[k];
             }
-            let node = fog_phi_node(seg, phase, half, xk);
-            let q = o + node.x * w;
+            let node = phi_node(seg, phase, half, xk);
+            let x = clamp(phi_node_x(seg, node), seg.x_a, seg.x_b);
+            let q = o + x * w;
             let to_s = s - q;
             let r = length(to_s);
             var tau_s = 0.0;
             if r > 0.0 {
                 tau_s = kt * fog_column(base, scale, q, to_s.y / r, r);
             }
-            let tau_o = tau_a + kt * fog_column(base, scale, start, w.y, node.x - a);
-            sum += wk * node.phase * exp(fog_log_density(base, scale, q) - tau_o - tau_s);
+            let tau_o = tau_a + kt * fog_column(base, scale, start, w.y, x - a);
+            sum += wk * phase_w(phase, node.w, node.w_bar)
+                * exp(fog_log_density(base, scale, q) - tau_o - tau_s);
         }
         out += sum * half / seg.h;
     }

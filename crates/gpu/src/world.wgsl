@@ -596,11 +596,10 @@ fn inscatter_piece(
                 x = mid + half * xk;
                 wt = wk * half;
             } else {
-                let node = phi_node(s, half, xk);
+                let node = phi_node(s, m.phase, half, xk);
                 phi = node.phi;
                 sh = node.sh;
-                let ch = node.ch;
-                x = node.x;
+                x = phi_node_x(s, node);
                 if fog {
                     x = clamp(x, pa, pb);
                 }
@@ -608,7 +607,7 @@ fn inscatter_piece(
                 if band {
                     emission = spot_falloff(light, origin + x * dir);
                 }
-                wt = (wk * emission) * phase_w(m.phase, sh * sh, ch * ch);
+                wt = (wk * emission) * phase_w(m.phase, node.w, node.w_bar);
             }
             let q = origin + x * dir;
             var tau_s = vec3<f32>(0.0);

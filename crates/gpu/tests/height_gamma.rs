@@ -110,16 +110,16 @@ fn wgsl_gamma_height_agrees_with_its_f32_twin_and_the_f64_reference() {
             grid[worst_ref.1],
             phase.name(),
         );
-        // The twin does the same f32 arithmetic in the same order at most nodes (median
-        // difference 1–2e−7: a few ulps of the GPU's exp, log, sqrt). It differs by design in
-        // two places: the plan, in f64 there and in f32 here (breakpoints a few ulps apart move
-        // the nodes, which changes the result by the rule's own error, ≲ 1e−5 where it is
-        // largest), and cot φ above π/2, taken here from ψ = π − φ (gamma.wgsl `fog_phi_node`;
-        // the twin's f32 φ near π moves far nodes by r²/h · 2.4e−7). Where the two differ most,
-        // the twin is the one off the f64 reference. Hence three bounds: the median (the same
-        // arithmetic, a few ulps), the 99th percentile (moved breakpoints, 10× the measured
-        // 1.3e−5), and the maximum, the sum of the two evaluators' errors against the reference
-        // (each ≤ 6e−4 measured) rounded up.
+        // The twin does the same f32 arithmetic in the same order at every node (median
+        // difference 1–2e−7: a few ulps of the GPU's exp, log, sqrt): both go through the one
+        // φ rule (scatter gl.rs `phi_rule_f32`, gamma.wgsl `phi_node`), cot φ above π/2 taken
+        // from ψ in both. It differs by design in the plan, in f64 there and in f32 here:
+        // breakpoints a few ulps apart move the nodes, which changes the result by the rule's
+        // own error, ≲ 1e−5 where it is largest (measured: p99 2.0e−6, max 1.4e−5). Hence three
+        // bounds: the median (the same arithmetic, a few ulps), the 99th percentile (moved
+        // breakpoints, with room for a GPU whose transcendentals round otherwise), and the
+        // maximum, the sum of the two evaluators' errors against the reference (each ≤ 6e−4
+        // measured) rounded up.
         if st.max.is_nan() || st.median > 1e-6 || st.p99 > 1e-4 || st.max > 1e-3 {
             failures.push(format!("{}: WGSL vs twin {st:?}", phase.name()));
         }

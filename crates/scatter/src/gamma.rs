@@ -14,7 +14,7 @@
 use glam::{DVec3, Vec3};
 
 use crate::constants::{GL8_NODES, GL8_WEIGHTS, GL16_NODES, GL16_WEIGHTS, TAYLOR4_EXP_TAN};
-use crate::gl::{gamma_taylor4, j_gl_phi, j_gl_phi_f32};
+use crate::gl::{PhiNode, gamma_taylor4, j_gl_phi, j_gl_phi_f32, phi_rule};
 use crate::quadrature::{QUADRATURE_EPSREL, integrate, phi_breakpoints};
 use crate::{ConvexShape, Method, Phase, ScatterError, Segment, SegmentF32};
 
@@ -241,25 +241,25 @@ pub fn gamma_bounded(
         };
         return Ok(taylor4_constant_r(&seg, phase, r, x_entry));
     }
-    let node = |phi: f64| -> f64 {
-        let psi = std::f64::consts::PI - phi;
-        let (s, c) = (0.5 * phi).sin_cos();
-        let (sin_phi, cos_phi) = if phi <= std::f64::consts::FRAC_PI_2 {
-            phi.sin_cos()
-        } else {
-            let (sp, cp) = psi.sin_cos();
-            (sp, -cp)
-        };
-        let x = seg.d + seg.h * cos_phi / sin_phi;
+    let transmittance = |x: f64| -> f64 {
         let r_m = match r_model {
             RModel::Exact => shape.segment_length_inside(origin + x * dir, light),
             RModel::ConstantR(r) => r,
         };
-        phase.eval_w(s * s, c * c) * (-kt * (r_m + x - x_entry)).exp()
+        (-kt * (r_m + x - x_entry)).exp()
+    };
+    let node = |phi: f64| -> f64 {
+        let psi = std::f64::consts::PI - phi;
+        let (s, c) = (0.5 * phi).sin_cos();
+        phase.eval_w(s * s, c * c) * transmittance(PhiNode::x_at(&seg, phi, psi))
+    };
+    let gl = |nodes: &[f64], weights: &[f64]| {
+        let [j] = phi_rule(&seg, phase, nodes, weights, |n| [transmittance(n.x(&seg))]);
+        j
     };
     let j = match method {
-        Method::Gl8 | Method::Gl8F32 => gl_nodes(&seg, &GL8_NODES, &GL8_WEIGHTS, node),
-        Method::Gl16 | Method::Gl16F32 => gl_nodes(&seg, &GL16_NODES, &GL16_WEIGHTS, node),
+        Method::Gl8 | Method::Gl8F32 => gl(&GL8_NODES, &GL8_WEIGHTS),
+        Method::Gl16 | Method::Gl16F32 => gl(&GL16_NODES, &GL16_WEIGHTS),
         Method::LogGl16x2 | Method::LogGl16x2F32 => {
             // The log-pole node map needs the unbounded kernel's structure; with in-medium
             // path lengths its nodes are used on the bounded integrand as they are.
@@ -279,15 +279,6 @@ pub fn gamma_bounded(
         }
     };
     Ok(j / seg.h)
-}
-
-fn gl_nodes(seg: &Segment, nodes: &[f64], weights: &[f64], f: impl Fn(f64) -> f64) -> f64 {
-    let half = 0.5 * seg.delta;
-    half * nodes
-        .iter()
-        .zip(weights)
-        .map(|(&x, &w)| w * f(seg.phi_b + half * (1.0 + x)))
-        .sum::<f64>()
 }
 
 /// The paper's bounded-medium formula: Γ ≈ e^{−kt(R − x_entry + d)}/h ·

@@ -314,24 +314,12 @@ pub fn gl_phi_parts(
     let mut out = [0.0; 3];
     for (a, b) in parts {
         let seg = Segment::new(0.0, o, w, a, b, s);
-        if !(seg.delta > 0.0) {
-            continue;
-        }
-        let half = 0.5 * seg.delta;
-        let mut sum = [0.0; 3];
-        for (&xn, &wt) in nodes.iter().zip(weights) {
-            let phi = seg.phi_b + half * (1.0 + xn);
-            let x = (seg.d + seg.h / phi.tan()).clamp(a, b);
-            let (sh, _) = (0.5 * phi).sin_cos();
-            let wgt = sh * sh;
-            let p = phase.eval_w(wgt, 1.0 - wgt);
-            let v = f(x, o + x * w);
-            for c in 0..3 {
-                sum[c] += wt * p * v[c];
-            }
-        }
+        let sum = crate::gl::phi_rule(&seg, phase, nodes, weights, |n| {
+            let x = n.x(&seg).clamp(a, b);
+            f(x, o + x * w)
+        });
         for c in 0..3 {
-            out[c] += sum[c] * half / seg.h;
+            out[c] += sum[c] / seg.h;
         }
     }
     out
@@ -500,17 +488,8 @@ pub fn gamma_height_f32(
     );
     for (pa, pb) in parts.iter().map(|(x, y)| (x as f32, y as f32)) {
         let seg = SegmentF32::new(0.0, o, w, pa, pb, s);
-        if !(seg.delta > 0.0) {
-            continue;
-        }
-        let half = 0.5 * seg.delta;
-        let mut sum = 0.0f32;
-        for (&xn, &wt) in GL16_NODES.iter().zip(&GL16_WEIGHTS) {
-            let phi = seg.phi_b + half * (1.0 + xn as f32);
-            let x = (seg.d + seg.h / phi.tan()).clamp(pa, pb);
-            let sh = (0.5 * phi).sin();
-            let wgt = sh * sh;
-            let p = phase.eval_w_f32(wgt, 1.0 - wgt);
+        let [sum] = crate::gl::phi_rule_f32(&seg, phase, &GL16_NODES, &GL16_WEIGHTS, |n| {
+            let x = n.x(&seg).clamp(pa, pb);
             let q = o + x * w;
             let to_s = s - q;
             let r = to_s.length();
@@ -520,9 +499,9 @@ pub fn gamma_height_f32(
                 0.0
             };
             let tau_o = tau_a + kt * fog.column(start, w.y, x - a);
-            sum += wt as f32 * p * (fog.log_density(q) - tau_o - tau_s).exp();
-        }
-        out += sum * half / seg.h;
+            [(fog.log_density(q) - tau_o - tau_s).exp()]
+        });
+        out += sum / seg.h;
     }
     out
 }

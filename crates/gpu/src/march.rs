@@ -8,7 +8,9 @@
 //!    drawn depth-only into one `Depth32Float` array: six 90° faces for a point light (a cube
 //!    map, faces chosen by the major axis), one perspective map for a spot whose cone fits in
 //!    150°, one orthographic map over the casters' bounds for a directional light. Reversed
-//!    depth with the far plane at infinity; the side is [`MarchOptions::map_size`].
+//!    depth with the far plane at infinity; the side is [`MarchOptions::map_size`]. Each layer
+//!    draws only the chunks of [`CHUNK_TRIANGLES`] caster triangles whose bounds reach into
+//!    its frustum, as engines cull per cube face.
 //! 2. **march** (one dispatch, a thread per pixel): per light, [`MarchOptions::steps`]
 //!    jittered, stratified steps over the view ray's media pieces (equal angles from a point or
 //!    spot light, equal lengths for the sun), each with one shadow-map tap or a 2 × 2 PCF tap
@@ -305,6 +307,41 @@ fn any_up(dir: DVec3) -> DVec3 {
 /// the mesh is held, so that a freed mesh's address cannot come back as another's.
 type CasterKey = Vec<(scene::ObjectId, u64, std::sync::Arc<geometry::Mesh>)>;
 
+/// Most triangles of one caster chunk, the unit a shadow-map layer draws or skips: small
+/// enough that a cube face skips most of a large caster outside it, large enough that the
+/// bounds tests (chunks × layers × 4 planes) cost nothing beside the drawing.
+pub const CHUNK_TRIANGLES: usize = 256;
+
+/// A run of caster triangles in the vertex buffer and its world bounds.
+#[derive(Clone, Debug)]
+struct CasterChunk {
+    vertices: std::ops::Range<u32>,
+    lo: DVec3,
+    hi: DVec3,
+}
+
+impl CasterChunk {
+    /// False only when the chunk's bounds lie wholly outside one of a layer's side planes
+    /// (n·X + d ≥ 0 inside), so that none of its triangles can touch the layer: the box
+    /// corner farthest along n is outside, by more than f64 rounding of the plane's terms.
+    fn may_reach(&self, planes: &[glam::DVec4; 4]) -> bool {
+        planes.iter().all(|p| {
+            let n = p.truncate();
+            let corner = DVec3::select(n.cmpge(DVec3::ZERO), self.hi, self.lo);
+            let scale = n.abs().dot(corner.abs()) + p.w.abs();
+            n.dot(corner) + p.w >= -1e-9 * scale
+        })
+    }
+}
+
+/// The four side planes of the clip volume of `clip` in world space, inside where
+/// w ± x ≥ 0 and w ± y ≥ 0: the layer's pyramid (perspective) or slab (orthographic). The
+/// depth range is not tested, so a chunk kept by them may still be clipped, never the reverse.
+fn side_planes(clip: &DMat4) -> [glam::DVec4; 4] {
+    let (x, y, w) = (clip.row(0), clip.row(1), clip.row(3));
+    [w + x, w - x, w + y, w - y]
+}
+
 /// Most bytes of shadow maps a frame may hold (side² × 4 bytes × layers): beyond this, an
 /// error instead of a device lost to memory.
 pub const MAX_MAP_BYTES: u64 = 4 << 30;
@@ -324,6 +361,10 @@ pub(crate) struct MarchPass {
     layer_uniforms: StreamBuffer,
     casters: StreamBuffer,
     caster_vertices: u32,
+    /// The caster vertex buffer's chunks: runs of at most [`CHUNK_TRIANGLES`] triangles of one
+    /// caster, in buffer order, each with its world bounds, which a layer draws only when
+    /// they reach into its frustum.
+    chunks: Vec<CasterChunk>,
     caster_key: Option<CasterKey>,
     caster_bounds: Option<(DVec3, DVec3)>,
     /// The per-pixel work counters and the image size they were made for.
@@ -479,6 +520,7 @@ impl MarchPass {
             layer_uniforms: StreamBuffer::new("shadow layer uniforms", wgpu::BufferUsages::UNIFORM),
             casters: StreamBuffer::new("shadow casters", wgpu::BufferUsages::VERTEX),
             caster_vertices: 0,
+            chunks: Vec::new(),
             caster_key: None,
             caster_bounds: None,
             maps: None,
@@ -511,14 +553,25 @@ impl MarchPass {
         let mut vertices: Vec<[f32; 4]> = Vec::new();
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        self.chunks.clear();
         for o in casters() {
-            for t in &o.mesh.triangles {
-                for &i in t {
+            for run in o.mesh.triangles.chunks(CHUNK_TRIANGLES) {
+                let first = vertices.len() as u32;
+                let mut chunk_lo = DVec3::splat(f64::INFINITY);
+                let mut chunk_hi = DVec3::splat(f64::NEG_INFINITY);
+                for &i in run.iter().flatten() {
                     let p = o.mesh.positions[i as usize];
-                    lo = lo.min(p.as_dvec3());
-                    hi = hi.max(p.as_dvec3());
+                    chunk_lo = chunk_lo.min(p.as_dvec3());
+                    chunk_hi = chunk_hi.max(p.as_dvec3());
                     vertices.push(p.extend(1.0).to_array());
                 }
+                lo = lo.min(chunk_lo);
+                hi = hi.max(chunk_hi);
+                self.chunks.push(CasterChunk {
+                    vertices: first..vertices.len() as u32,
+                    lo: chunk_lo,
+                    hi: chunk_hi,
+                });
             }
         }
         self.caster_bounds = (!vertices.is_empty()).then_some((lo, hi));
@@ -547,6 +600,7 @@ impl MarchPass {
         self.update_casters(context, frame);
         let mut march_lights = Vec::with_capacity(frame.lights.len());
         let mut layers: Vec<[[f32; 4]; 4]> = Vec::new();
+        let mut clips: Vec<DMat4> = Vec::new();
         for light in &frame.lights {
             let maps = light_maps(light, self.caster_bounds, options.map_size);
             let (cone_x, cone_y, cone) = cone_fields(light);
@@ -562,10 +616,31 @@ impl MarchPass {
                     .iter()
                     .map(|m| m.as_mat4().to_cols_array_2d()),
             );
+            clips.extend(maps.clip_from_world);
         }
+        // Per layer, the runs of chunks that reach into its frustum (consecutive ones merged
+        // into one draw).
+        let draws: Vec<Vec<std::ops::Range<u32>>> = clips
+            .iter()
+            .map(|clip| {
+                let planes = side_planes(clip);
+                let mut runs: Vec<std::ops::Range<u32>> = Vec::new();
+                for c in self.chunks.iter().filter(|c| c.may_reach(&planes)) {
+                    match runs.last_mut() {
+                        Some(last) if last.end == c.vertices.start => last.end = c.vertices.end,
+                        _ => runs.push(c.vertices.clone()),
+                    }
+                }
+                runs
+            })
+            .collect();
         self.drawn = MapWork {
             layers: layers.len() as u32,
-            triangles: u64::from(self.caster_vertices / 3) * layers.len() as u64,
+            triangles: draws
+                .iter()
+                .flatten()
+                .map(|r| u64::from(r.end - r.start) / 3)
+                .sum(),
             texels: u64::from(options.map_size).pow(2) * layers.len() as u64,
         };
         let layer_count = (layers.len() as u32).max(1);
@@ -666,7 +741,7 @@ impl MarchPass {
         }
         let (_, _, _, _, views) = self.maps.as_ref().expect("made above");
         let group = self.shadow_group.as_ref().expect("made above");
-        for (l, view) in views.iter().take(layers.len()).enumerate() {
+        for (l, (view, runs)) in views.iter().zip(&draws).enumerate() {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("march: shadow map"),
                 color_attachments: &[],
@@ -683,11 +758,13 @@ impl MarchPass {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if let (Some(buffer), true) = (self.casters.non_empty(), self.caster_vertices > 0) {
+            if let (Some(buffer), false) = (self.casters.non_empty(), runs.is_empty()) {
                 pass.set_pipeline(&self.shadow);
                 pass.set_bind_group(0, group, &[(l as u64 * LAYER_STRIDE) as u32]);
                 pass.set_vertex_buffer(0, buffer.slice(..));
-                pass.draw(0..self.caster_vertices, 0..1);
+                for run in runs {
+                    pass.draw(run.clone(), 0..1);
+                }
             }
         }
         Ok(())
@@ -787,8 +864,8 @@ impl MarchPass {
 pub struct MapWork {
     /// Shadow-map layers (6 per point light, 1 per spot or directional light).
     pub layers: u32,
-    /// Caster triangles drawn, over all layers (each layer draws every caster triangle; the
-    /// rasterizer clips those outside it).
+    /// Caster triangles drawn, over all layers: each layer draws the chunks of
+    /// [`CHUNK_TRIANGLES`] caster triangles whose bounds reach into its frustum.
     pub triangles: u64,
     /// Depth texels of all layers.
     pub texels: u64,
@@ -832,6 +909,77 @@ mod tests {
             validate(&march_wgsl(format));
         }
         validate(shadow_wgsl());
+    }
+
+    /// A chunk is skipped by a layer only when none of its points is inside the layer's
+    /// pyramid: on 3000 random small triangles around a point light, every triangle with a
+    /// point inside a face is kept by that face; and a box wholly below the light, within 45°
+    /// of straight down, is kept by the −Y face alone.
+    #[test]
+    fn chunk_culling_keeps_every_chunk_a_face_sees() {
+        let scene = scene::builtin::load("sphere-spot").expect("built-in scene");
+        let mut light = scene.frame(0.0).lights[0].clone();
+        light.spot = None;
+        light.directional = None;
+        let maps = light_maps(&light, Some((DVec3::splat(-2.0), DVec3::splat(2.0))), 64);
+        let s = light.position;
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut unit = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut kept, mut skipped) = (0, 0);
+        for _ in 0..3000 {
+            let centre = s + 4.0 * DVec3::new(unit() - 0.5, unit() - 0.5, unit() - 0.5);
+            let corners: Vec<DVec3> = (0..3)
+                .map(|_| centre + 0.6 * DVec3::new(unit() - 0.5, unit() - 0.5, unit() - 0.5))
+                .collect();
+            let chunk = CasterChunk {
+                vertices: 0..3,
+                lo: corners.iter().copied().fold(DVec3::INFINITY, DVec3::min),
+                hi: corners
+                    .iter()
+                    .copied()
+                    .fold(DVec3::NEG_INFINITY, DVec3::max),
+            };
+            for clip in &maps.clip_from_world {
+                let reach = chunk.may_reach(&side_planes(clip));
+                // Points of the triangle on a 10 × 10 barycentric lattice.
+                let seen = (0..=10).any(|i| {
+                    (0..=10 - i).any(|j| {
+                        let (a, b) = (f64::from(i) / 10.0, f64::from(j) / 10.0);
+                        let p = corners[0]
+                            + a * (corners[1] - corners[0])
+                            + b * (corners[2] - corners[0]);
+                        let c = *clip * p.extend(1.0);
+                        c.w > 0.0 && c.x.abs() <= c.w && c.y.abs() <= c.w
+                    })
+                });
+                assert!(
+                    reach || !seen,
+                    "a face skips a triangle it sees: {corners:?}"
+                );
+                if reach {
+                    kept += 1;
+                } else {
+                    skipped += 1;
+                }
+            }
+        }
+        assert!(skipped > 3 * kept / 2, "kept {kept}, skipped {skipped}");
+        let below = CasterChunk {
+            vertices: 0..6,
+            lo: s + DVec3::new(-3.0, -5.0, -3.0),
+            hi: s + DVec3::new(3.0, -5.0, 3.0),
+        };
+        let keep: Vec<bool> = maps
+            .clip_from_world
+            .iter()
+            .map(|clip| below.may_reach(&side_planes(clip)))
+            .collect();
+        assert_eq!(keep, [false, false, false, true, false, false]);
     }
 
     /// A point light's six faces cover every direction, each exactly where its axis is the

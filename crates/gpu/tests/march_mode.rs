@@ -204,7 +204,8 @@ fn march_work_counters_match_a_hand_count_and_repeat() {
     // By hand: every pixel's ray runs through the global fog to the background, so the march
     // takes its 16 samples, each with one lookup in the point light's cube map (every direction
     // from the light falls inside one face); the background has no surface to look up. The
-    // cube has 6 layers of 64² texels, each drawing the quad's 2 triangles.
+    // cube has 6 layers of 64² texels; only the −Y face draws the quad's 2 triangles, since
+    // the quad lies 5 below the light and reaches 3 to each side, within 45° of straight down.
     let exact = |v: u32| gpu::Distribution {
         mean: f64::from(v),
         p99: v,
@@ -217,7 +218,7 @@ fn march_work_counters_match_a_hand_count_and_repeat() {
         work.shadow_maps,
         Some(gpu::MapWork {
             layers: 6,
-            triangles: 12,
+            triangles: 2,
             texels: 6 * 64 * 64,
         })
     );

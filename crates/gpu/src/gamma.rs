@@ -12,7 +12,7 @@
 //!   `scatter::height::plan` planned in f32 (`fog_plan`), Gauss–Legendre in the φ-form on each
 //!   with the closed-form columns (`fog_column`) at every node, node for node as
 //!   `scatter::height::gamma_height_f32`. The renderer's height-fog pieces use the same plan,
-//!   columns and node geometry (world.wgsl `inscatter_fog`).
+//!   columns and node geometry (world.wgsl `inscatter_piece`).
 //!
 //! The numbers (Gauss–Legendre nodes and weights, the Taylor coefficient polynomials P_i(u),
 //! H_MIN) exist once, in `scatter::constants`: [`library_wgsl`] prepends

@@ -360,7 +360,6 @@ pub(crate) struct MarchPass {
     layers: StreamBuffer,
     layer_uniforms: StreamBuffer,
     casters: StreamBuffer,
-    caster_vertices: u32,
     /// The caster vertex buffer's chunks: runs of at most [`CHUNK_TRIANGLES`] triangles of one
     /// caster, in buffer order, each with its world bounds, which a layer draws only when
     /// they reach into its frustum.
@@ -519,7 +518,6 @@ impl MarchPass {
             layers: StreamBuffer::new(RESOURCES[2], wgpu::BufferUsages::STORAGE),
             layer_uniforms: StreamBuffer::new("shadow layer uniforms", wgpu::BufferUsages::UNIFORM),
             casters: StreamBuffer::new("shadow casters", wgpu::BufferUsages::VERTEX),
-            caster_vertices: 0,
             chunks: Vec::new(),
             caster_key: None,
             caster_bounds: None,
@@ -575,7 +573,6 @@ impl MarchPass {
             }
         }
         self.caster_bounds = (!vertices.is_empty()).then_some((lo, hi));
-        self.caster_vertices = vertices.len() as u32;
         self.casters.write(
             &context.device,
             &context.queue,

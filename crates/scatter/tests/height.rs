@@ -39,7 +39,7 @@ fn height_fog_gl16_meets_its_bound_on_the_grid() {
     }
     let (s64, s32) = (error_stats(&mut e64), error_stats(&mut e32));
     eprintln!("f64 {s64:?}\nf32 {s32:?}\nworst {worst:?}");
-    // Measured on this subsample (every 9th case, seed 3): f64 3.4e-4, f32 5.6e-4, both at
+    // Measured on this subsample (every 9th case, seed 3): f64 3.4e-4, f32 3.4e-4, both at
     // level rays with the light off to the side, where the φ-form's 16 nodes are what limits
     // (the homogeneous gl16 is within 2.2e-3 on its own grid, docs/math.md §8). The issue's
     // target for the GPU's f32 evaluator is 3e-3; f64 must stay within a third of it.

@@ -596,25 +596,24 @@ impl MarchPass {
         options.check(&device.limits())?;
         self.update_casters(context, frame);
         let mut march_lights = Vec::with_capacity(frame.lights.len());
-        let mut layers: Vec<[[f32; 4]; 4]> = Vec::new();
         let mut clips: Vec<DMat4> = Vec::new();
         for light in &frame.lights {
             let maps = light_maps(light, self.caster_bounds, options.map_size);
             let (cone_x, cone_y, cone) = cone_fields(light);
             march_lights.push(MarchLight {
-                info: [layers.len() as u32, maps.kind, 0, 0],
+                info: [clips.len() as u32, maps.kind, 0, 0],
                 texel: [maps.texel as f32, 0.0, 0.0, 0.0],
                 cone_x,
                 cone_y,
                 cone,
             });
-            layers.extend(
-                maps.clip_from_world
-                    .iter()
-                    .map(|m| m.as_mat4().to_cols_array_2d()),
-            );
             clips.extend(maps.clip_from_world);
         }
+        // The layers' projections as the shaders read them.
+        let mut layers: Vec<[[f32; 4]; 4]> = clips
+            .iter()
+            .map(|m| m.as_mat4().to_cols_array_2d())
+            .collect();
         // Per layer, the runs of chunks that reach into its frustum (consecutive ones merged
         // into one draw).
         let draws: Vec<Vec<std::ops::Range<u32>>> = clips

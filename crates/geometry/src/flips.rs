@@ -22,7 +22,7 @@
 use glam::DVec3;
 
 use crate::light::LightSource;
-use crate::shadow::{self, CameraFlip, ShadowPlane};
+use crate::shadow::{self, CameraFlip, OrderRank, ShadowPlane};
 use crate::silhouette::{Caster, Silhouette};
 
 /// A surface whose crossing flips one light's shadow count (module doc).
@@ -156,6 +156,17 @@ impl FlipSurface {
             FlipSurface::Cap { p, light } => {
                 shadow::order_key(light, camera, (p[0] + p[1] + p[2]) / 3.0)
             }
+        }
+    }
+
+    /// [`FlipSurface::order_key`]'s order without its square roots ([`OrderRank`], made for
+    /// this surface's light and the camera): of a shadow plane's edge midpoint, of a cap's
+    /// centroid. Draw in ascending order.
+    #[inline]
+    pub fn order_rank(&self, rank: &OrderRank) -> f64 {
+        match self {
+            FlipSurface::Plane(q) => q.order_rank(rank),
+            FlipSurface::Cap { p, .. } => rank.of((p[0] + p[1] + p[2]) / 3.0),
         }
     }
 }

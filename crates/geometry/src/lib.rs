@@ -64,7 +64,8 @@ pub use mesh::{
 };
 pub use primitives::PrimitiveError;
 pub use shadow::{
-    ShadowPlane, order_key, shadow_caps, shadow_caps_each, shadow_planes, shadow_planes_each,
+    OrderRank, ShadowPlane, order_key, shadow_caps, shadow_caps_each, shadow_planes,
+    shadow_planes_each,
 };
 pub use silhouette::{
     Caster, ShadowSides, Silhouette, SilhouetteCache, SilhouetteEdge, SilhouetteLoop,

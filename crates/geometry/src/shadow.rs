@@ -171,6 +171,51 @@ pub fn order_key(light: impl Into<LightSource>, camera: DVec3, m: DVec3) -> f64 
     }
 }
 
+/// [`order_key`] prepared for one light and camera, for sorting: [`OrderRank::of`] is a
+/// strictly increasing function of the key, computed without a square root, so ascending rank
+/// is ascending key (the paper's back-to-front order). For a point light it is
+/// cos·|cos|·|S→O|² = (so·sm)·|so·sm| / |sm|² (so = O − S, sm = M − S; |S→O|² where the key is
+/// 1 by convention), for a directional light −|(M − O) × t|². Rounding can order two keys a
+/// few ulps apart the other way; the keys of distinct planes lie much further apart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrderRank {
+    light: LightSource,
+    camera: DVec3,
+    /// O − S for a point light.
+    so: DVec3,
+}
+
+impl OrderRank {
+    /// The rank of flip surfaces lit by `light` for a camera at `camera`.
+    pub fn new(light: impl Into<LightSource>, camera: DVec3) -> OrderRank {
+        let light = light.into();
+        let so = match light {
+            LightSource::Point(s) => camera - s,
+            LightSource::Directional(_) => DVec3::ZERO,
+        };
+        OrderRank { light, camera, so }
+    }
+
+    /// The rank of the point `m` (a shadow plane's edge midpoint, a cap's centroid).
+    #[inline]
+    pub fn of(&self, m: DVec3) -> f64 {
+        match self.light {
+            LightSource::Point(s) => {
+                let sm = m - s;
+                let l2 = sm.length_squared();
+                let d = self.so.dot(sm);
+                // order_key's convention: a zero vector gives the key 1, the largest.
+                if l2 > 0.0 && self.so != DVec3::ZERO {
+                    d * d.abs() / l2
+                } else {
+                    self.so.length_squared()
+                }
+            }
+            LightSource::Directional(t) => -(m - self.camera).cross(t).length_squared(),
+        }
+    }
+}
+
 impl ShadowPlane {
     /// The four corners B, A, A∞, B∞ in homogeneous coordinates (far corners with w = 0),
     /// counter-clockwise seen from the lit side (the side `normal` points to).
@@ -190,6 +235,13 @@ impl ShadowPlane {
     /// in ascending order. [`order_key`] of the midpoint.
     pub fn order_key(&self, camera: DVec3) -> f64 {
         order_key(self.light, camera, 0.5 * (self.a + self.b))
+    }
+
+    /// [`OrderRank::of`] the edge midpoint: the order of [`ShadowPlane::order_key`] without
+    /// its square roots (`rank` made for this plane's light).
+    #[inline]
+    pub fn order_rank(&self, rank: &OrderRank) -> f64 {
+        rank.of(0.5 * (self.a + self.b))
     }
 }
 

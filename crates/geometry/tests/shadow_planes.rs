@@ -3,7 +3,10 @@
 
 mod common;
 use common::plane_crossings;
-use geometry::{Caster, ShadowPlane, SilhouetteCache, primitives, shadow_caps, shadow_planes};
+use geometry::{
+    Caster, LightSource, OrderRank, ShadowPlane, SilhouetteCache, order_key, primitives,
+    shadow_caps, shadow_planes,
+};
 use glam::{DVec3, Mat4, Vec3, Vec4};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -122,6 +125,57 @@ fn order_key_sorts_back_to_front_in_the_papers_2d_setting() {
         }
     }
     assert!(checked > 100, "{checked} ordered pairs");
+}
+
+#[test]
+fn order_rank_orders_as_order_key() {
+    // Paper mode sorts by the rank; it must put every pair of surfaces in the key's order, for
+    // point and directional lights, including the key's conventions at S and O.
+    let mut rng = Pcg64::seed_from_u64(12);
+    let mut pairs = 0;
+    for case in 0..400 {
+        let light: LightSource = if case % 4 == 3 {
+            LightSource::Directional(random_vec(&mut rng, 1.0).normalize())
+        } else {
+            random_vec(&mut rng, 3.0).into()
+        };
+        let camera = random_vec(&mut rng, 8.0);
+        let rank = OrderRank::new(light, camera);
+        let mut points: Vec<DVec3> = (0..40).map(|_| random_vec(&mut rng, 6.0)).collect();
+        if let Some(s) = light.point() {
+            // M = S gives the key 1 by convention; a point just off the line S -> O a key
+            // within ~1e-12 of 1.
+            points.push(s);
+            points.push(s + 2.0 * (camera - s) + DVec3::splat(1e-6));
+        }
+        let keyed: Vec<(f64, f64)> = points
+            .iter()
+            .map(|&m| (order_key(light, camera, m), rank.of(m)))
+            .collect();
+        for (i, a) in keyed.iter().enumerate() {
+            for b in &keyed[i + 1..] {
+                // Keys closer than this could round either way in both forms (f64, terms of
+                // magnitude ~10); random points are never that close.
+                if (a.0 - b.0).abs() > 1e-13 {
+                    assert_eq!(
+                        a.0.total_cmp(&b.0),
+                        a.1.total_cmp(&b.1),
+                        "keys {} {} ranks {} {} for {light:?}",
+                        a.0,
+                        b.0,
+                        a.1,
+                        b.1
+                    );
+                    pairs += 1;
+                }
+            }
+        }
+    }
+    assert!(pairs > 300_000, "{pairs} ordered pairs");
+    // A camera at the light: every key is 1, every rank equal.
+    let s = DVec3::new(0.5, 1.0, -2.0);
+    let at = OrderRank::new(s, s);
+    assert_eq!(at.of(DVec3::ZERO), at.of(DVec3::new(3.0, -1.0, 2.0)));
 }
 
 #[test]

@@ -34,6 +34,7 @@ fn bench(c: &mut Criterion) {
         casters.len(),
         frames[0].lights.len()
     );
+    interleaved(&frames);
     let mut group = c.benchmark_group("frame_geometry_complex_800x600");
     group.sample_size(30);
     for mode in [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute] {
@@ -65,6 +66,41 @@ fn bench(c: &mut Criterion) {
         );
     }
     group.finish();
+}
+
+/// The three modes' stage times measured frame by frame in turn, each mode with its own cache,
+/// so that the machine's drift (up to 2× within minutes here) falls on every mode alike and
+/// their ratios hold; 600 rounds of one frame per mode, printed as `summary` does.
+fn interleaved(frames: &[scene::Frame]) {
+    let modes = [ShadowMode::Exact, ShadowMode::Paper, ShadowMode::Compute];
+    let mut caches: Vec<GeometryCache> = modes.iter().map(|_| GeometryCache::default()).collect();
+    let mut times = vec![(Vec::new(), Vec::new()); modes.len()];
+    for k in 0..600 + frames.len() {
+        for (m, &mode) in modes.iter().enumerate() {
+            let frame = &frames[k % frames.len()];
+            let g = FrameGeometry::build(frame, 800, 600, GpuMethod::Gl16, mode, &mut caches[m])
+                .expect("complex builds");
+            // The first pass over the animation fills the caches and settles the arrays.
+            if k >= frames.len() {
+                times[m].0.push(g.cpu.silhouettes);
+                times[m].1.push(g.cpu.planes);
+            }
+            black_box(g.per_light.len());
+            caches[m].recycle(g);
+        }
+    }
+    for (mode, (s1, s2)) in modes.iter().zip(times) {
+        let both: Vec<f64> = s1.iter().zip(&s2).map(|(a, b)| a + b).collect();
+        println!(
+            "interleaved {}: ms per frame over {} frames, mean / median / p10: stage 1 {}, \
+             stage 2 {}, stages 1-2 {}",
+            mode.name(),
+            s1.len(),
+            summary(s1),
+            summary(s2),
+            summary(both),
+        );
+    }
 }
 
 /// "mean / median / p10" of per-frame seconds, in milliseconds.

@@ -285,6 +285,8 @@ pub struct GeometryCache {
     /// frame allocates (and faults in) no new memory once the sizes have settled.
     spare_lights: Vec<LightGeometry>,
     spare_objects: Vec<ObjectVertex>,
+    /// Paper mode's sort items of one light, kept for the same reason.
+    spare_paper_items: Vec<(u64, u32, u32)>,
     /// What `spare_objects` holds, when it holds the last frame's drawn triangles: per drawn
     /// object its id, placement version and both meshes (held, so that a freed mesh's
     /// address cannot come back as another's).
@@ -380,6 +382,29 @@ fn emit<T>(poly: &[glam::Vec4], out: &mut Vec<T>, f: impl Fn(glam::Vec4) -> T) {
         out.push(f(poly[k]));
         out.push(f(poly[k + 1]));
     }
+}
+
+/// A flip surface's triangles with its lit-side plane on each vertex, appended to `out`;
+/// nothing for a degenerate cap (no lit side).
+fn emit_flip(f: &FlipSurface, out: &mut Vec<FlipVertex>) {
+    let Some((normal, point)) = f.lit_side() else {
+        return;
+    };
+    let plane = plane_of(normal, point);
+    let vertex = |v: glam::Vec4| FlipVertex {
+        position: v.to_array(),
+        plane,
+    };
+    match f {
+        FlipSurface::Plane(p) => emit(&p.quad(), out, vertex),
+        FlipSurface::Cap { p, .. } => emit(&p.map(|q| q.as_vec3().extend(1.0)), out, vertex),
+    }
+}
+
+/// `x`'s bits mapped so that unsigned integer order is [`f64::total_cmp`]'s order.
+fn total_order_bits(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 { !b } else { b | 1 << 63 }
 }
 
 fn plane_of(normal: DVec3, point: DVec3) -> [f32; 4] {
@@ -552,13 +577,15 @@ impl FrameGeometry {
         let mut first_surface = 0u32;
         let arr = |v: glam::Vec4| v.to_array();
         let mut flips = Vec::new();
+        // Paper mode: (order rank's bits, first vertex, vertex count) of each surface in
+        // `g.flips`, which are gathered into `g.paper` in that order after the last caster.
+        let mut paper_items = std::mem::take(&mut cache.spare_paper_items);
         for (li, light) in frame.lights.iter().enumerate() {
             let source = light.source();
             let mut g = cache.spare_lights.pop().unwrap_or_default();
             g.clear();
-            // Paper mode: (order key, first vertex, vertex count) of each surface in `g.flips`,
-            // which is gathered into `g.paper` in that order at the end.
-            let mut paper_items: Vec<(f64, u32, u32)> = Vec::new();
+            paper_items.clear();
+            let rank = geometry::OrderRank::new(source, o);
             for &(key, drawn) in &silhouettes[li] {
                 let Some(caster) =
                     lookup_caster(&cache.casters, &cache.cones, key.caster, key.reversed)
@@ -589,28 +616,14 @@ impl FrameGeometry {
                 // The shadow volume's side quads, and every flip surface with its lit-side plane
                 // on each vertex (planes first, then an undrawn caster's caps).
                 for f in &flips {
-                    let Some((normal, point)) = f.lit_side() else {
-                        continue;
-                    };
-                    let pl = plane_of(normal, point);
-                    let vertex = |v: glam::Vec4| FlipVertex {
-                        position: v.to_array(),
-                        plane: pl,
-                    };
-                    let first = g.flips.len() as u32;
-                    match f {
-                        FlipSurface::Plane(p) => {
-                            let quad = p.quad();
-                            emit(&quad, &mut g.volume, arr);
-                            emit(&quad, &mut g.flips, vertex);
-                        }
-                        FlipSurface::Cap { p, .. } => {
-                            emit(&p.map(|q| q.as_vec3().extend(1.0)), &mut g.flips, vertex)
-                        }
+                    if let FlipSurface::Plane(p) = f {
+                        emit(&p.quad(), &mut g.volume, arr);
                     }
-                    if paper_order {
-                        let count = g.flips.len() as u32 - first;
-                        paper_items.push((f.order_key(o), first, count));
+                    let first = g.flips.len() as u32;
+                    emit_flip(f, &mut g.flips);
+                    let count = g.flips.len() as u32 - first;
+                    if paper_order && count > 0 {
+                        paper_items.push((total_order_bits(f.order_rank(&rank)), first, count));
                     }
                 }
                 // The shadow volume's caps, after its side quads.
@@ -622,7 +635,9 @@ impl FrameGeometry {
                 });
             }
             if paper_order {
-                paper_items.sort_by(|a, b| a.0.total_cmp(&b.0));
+                // Ascending rank, ties in the order the surfaces were made (a stable radix
+                // sort of the bits that order as f64::total_cmp).
+                radsort::sort_by_key(&mut paper_items, |k| k.0);
                 for &(_, first, count) in &paper_items {
                     g.paper
                         .extend_from_slice(&g.flips[first as usize..(first + count) as usize]);
@@ -635,6 +650,7 @@ impl FrameGeometry {
             first_surface += g.surfaces.len() as u32;
             per_light.push(g);
         }
+        cache.spare_paper_items = paper_items;
         let stage2 = t2.elapsed().as_secs_f64();
 
         // Drawn triangles and materials.
@@ -1177,5 +1193,45 @@ mod tests {
         let o = DVec3::new(0.0, 0.0, 10.0);
         assert!((geometry::order_key(s, o, DVec3::new(0.0, 0.0, 3.0)) - 1.0).abs() < 1e-15);
         assert!(geometry::order_key(s, o, DVec3::new(3.0, 0.0, 0.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn total_order_bits_sort_as_total_cmp() {
+        // Paper mode sorts these bits; any pair they order otherwise than f64::total_cmp
+        // would draw two planes in another order than the paper's key says.
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            -f64::from_bits(1),
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            1.0 - f64::EPSILON,
+            -1.0 + f64::EPSILON,
+        ];
+        // Cosines as the paper's key gives them, a few ulps apart.
+        let mut x = 0.999_999_9_f64;
+        for _ in 0..20 {
+            xs.push(x);
+            xs.push(-x);
+            x = f64::from_bits(x.to_bits() + 1);
+        }
+        for a in &xs {
+            for b in &xs {
+                assert_eq!(
+                    total_order_bits(*a).cmp(&total_order_bits(*b)),
+                    a.total_cmp(b),
+                    "{a:e} against {b:e}"
+                );
+            }
+        }
     }
 }

@@ -83,9 +83,9 @@ pub(crate) struct LightBuffers {
     pub volume: StreamBuffer,
     /// Shadow-volume back caps at infinity.
     pub dark_caps: StreamBuffer,
-    /// Flip surfaces (exact mode).
+    /// Flip surfaces (exact and paper mode).
     pub flips: StreamBuffer,
-    /// Flip surfaces in the paper's order (paper mode).
+    /// Indices of the flip surfaces' vertices in the paper's order (paper mode).
     pub paper: StreamBuffer,
 }
 
@@ -96,7 +96,7 @@ impl LightBuffers {
             volume: StreamBuffer::new("shadow volume", vertex),
             dark_caps: StreamBuffer::new("dark caps", vertex),
             flips: StreamBuffer::new("flip surfaces", vertex),
-            paper: StreamBuffer::new("paper planes", vertex),
+            paper: StreamBuffer::new("paper order", wgpu::BufferUsages::INDEX),
         }
     }
 }

@@ -12,10 +12,12 @@
 //!   w = 0) and front caps, drawn with the depth test, and back caps at infinity (w = 0), drawn
 //!   without it (they are behind everything, so they always count as failing the depth test);
 //!   all faces counter-clockwise seen from outside the volume;
-//! * **flip surfaces** (exact mode): the shadow planes and the front caps of casters that are
-//!   not drawn (a spot's open cone), each vertex carrying its plane (lit-side normal, offset);
-//! * **paper mode**: the same surfaces sorted by `geometry::ShadowPlane::order_key`
-//!   (cos(S→O, S→M), ascending = back to front, §5.1.4; a cap triangle's M is its centroid).
+//! * **flip surfaces** (exact and paper mode): the shadow planes and the front caps of casters
+//!   that are not drawn (a spot's open cone), each vertex carrying its plane (lit-side normal,
+//!   offset);
+//! * **paper mode**: their vertex indices in the order of `geometry::ShadowPlane::order_key`
+//!   (cos(S→O, S→M), ascending = back to front, §5.1.4; a cap triangle's M is its centroid),
+//!   sorted by `geometry::OrderRank`, the same order without square roots.
 //!   Γ is evaluated per fragment, so the planes are not meshed (§5.1.5 meshes them only for
 //!   per-vertex evaluation).
 //!
@@ -236,11 +238,11 @@ pub struct LightGeometry {
     pub volume: Vec<[f32; 4]>,
     /// Back caps at infinity (w = 0), reversed winding.
     pub dark_caps: Vec<[f32; 4]>,
-    /// Flip surfaces as triangles with their planes (exact mode; empty in paper mode).
+    /// Flip surfaces as triangles with their planes (exact and paper mode).
     pub flips: Vec<FlipVertex>,
-    /// Flip surfaces sorted back to front in the paper's order (paper mode; empty in exact
-    /// mode).
-    pub paper: Vec<FlipVertex>,
+    /// Indices into `flips` of the flip surfaces' triangles sorted back to front in the
+    /// paper's order (paper mode; empty in the other modes).
+    pub paper: Vec<u32>,
     /// Flip surfaces prepared for the compute mode's crossing test and binning (compute mode
     /// only).
     pub surfaces: Vec<SurfaceGpu>,
@@ -578,7 +580,8 @@ impl FrameGeometry {
         let arr = |v: glam::Vec4| v.to_array();
         let mut flips = Vec::new();
         // Paper mode: (order rank's bits, first vertex, vertex count) of each surface in
-        // `g.flips`, which are gathered into `g.paper` in that order after the last caster.
+        // `g.flips`, whose vertex indices are listed in `g.paper` in that order after the last
+        // caster.
         let mut paper_items = std::mem::take(&mut cache.spare_paper_items);
         for (li, light) in frame.lights.iter().enumerate() {
             let source = light.source();
@@ -639,11 +642,8 @@ impl FrameGeometry {
                 // sort of the bits that order as f64::total_cmp).
                 radsort::sort_by_key(&mut paper_items, |k| k.0);
                 for &(_, first, count) in &paper_items {
-                    g.paper
-                        .extend_from_slice(&g.flips[first as usize..(first + count) as usize]);
+                    g.paper.extend(first..first + count);
                 }
-                // The exact mode's unordered list is not drawn in paper mode.
-                g.flips.clear();
             }
             lights[li].shadow[1] = first_surface;
             lights[li].shadow[2] = g.surfaces.len() as u32;

@@ -260,8 +260,9 @@ impl PaperPass {
         encoder.clear_buffer(&work.counts, 0, None);
     }
 
-    /// Stage 5 of one light (its uniform at `offset`): `planes`, in the paper's order, with
-    /// its stencil rule on the light's shadow-volume count. With `work` (after
+    /// Stage 5 of one light (its uniform at `offset`): the triangles of `planes` in the
+    /// paper's order (`order`, their vertex indices), with its stencil rule on the light's
+    /// shadow-volume count. With `work` (after
     /// [`PaperPass::begin_frame`]) the light's stage-4 Γ evaluations and the planes'
     /// fragments are counted first, by passes of their own.
     pub(crate) fn encode_light(
@@ -269,8 +270,13 @@ impl PaperPass {
         f: &mut FrameEncoder<'_>,
         offset: &[u32],
         planes: Stream<'_>,
+        order: Stream<'_>,
         work: bool,
     ) {
+        // Both streams or neither: the indices exist exactly when the vertices do.
+        let planes = planes
+            .zip(order)
+            .map(|((vertices, _), (indices, count))| (vertices, indices, count));
         if work {
             let counting = self
                 .counting
@@ -302,13 +308,14 @@ impl PaperPass {
                 multiview_mask: None,
             });
             f.log.push(PassRecord::render(label, true, false));
-            if let Some((buffer, count)) = planes {
+            if let Some((vertices, indices, count)) = planes {
                 pass.set_pipeline(&counting.fragments);
                 pass.set_bind_group(0, f.world, offset);
                 pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
                 pass.set_bind_group(2, &work.group, &[]);
-                pass.set_vertex_buffer(0, buffer.slice(..));
-                pass.draw(0..count, 0..1);
+                pass.set_vertex_buffer(0, vertices.slice(..));
+                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..count, 0, 0..1);
             }
         }
         let label = "paper: sorted shadow planes";
@@ -331,13 +338,14 @@ impl PaperPass {
             multiview_mask: None,
         });
         f.log.push(PassRecord::render(label, true, true));
-        if let Some((buffer, count)) = planes {
+        if let Some((vertices, indices, count)) = planes {
             pass.set_bind_group(0, f.world, offset);
             pass.set_bind_group(1, &f.targets.gbuffer_group, &[]);
             pass.set_stencil_reference(1);
-            pass.set_vertex_buffer(0, buffer.slice(..));
+            pass.set_vertex_buffer(0, vertices.slice(..));
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.set_pipeline(&self.pipeline);
-            pass.draw(0..count, 0..1);
+            pass.draw_indexed(0..count, 0, 0..1);
         }
     }
 

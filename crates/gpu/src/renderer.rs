@@ -661,8 +661,10 @@ impl Renderer {
                         let flips = stream(&b.flips, lg.flips.len());
                         self.exact.encode_light(&mut f, &offset, flips, work);
                     } else {
-                        let planes = stream(&b.paper, lg.paper.len());
-                        self.paper.encode_light(&mut f, &offset, planes, work);
+                        let planes = stream(&b.flips, lg.flips.len());
+                        let order = stream(&b.paper, lg.paper.len());
+                        self.paper
+                            .encode_light(&mut f, &offset, planes, order, work);
                     }
                 }
             }

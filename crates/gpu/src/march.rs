@@ -13,7 +13,7 @@
 //!    its frustum, as engines cull per cube face.
 //! 2. **march** (one dispatch, a thread per pixel): per light, [`MarchOptions::steps`]
 //!    jittered, stratified steps over the view ray's media pieces (equal angles from a point or
-//!    spot light, equal lengths for the sun), each with one shadow-map tap or a 2 × 2 PCF tap
+//!    spot light, equal steps of view transmittance for the sun), each with one shadow-map tap or a 2 × 2 PCF tap
 //!    ([`MarchOptions::pcf`]); surfaces take the map's visibility at P (normal offset 1.5
 //!    texels). No temporal accumulation.
 //!

@@ -12,10 +12,14 @@
 //       sampling, Kulla & Fajardo 2012): with x = d + h cot φ the integrand's 1/r² cancels
 //       dx = h dφ / sin² φ, so each step weighs Δφ / h and a background ray's infinite tail is
 //       a finite angle;
-//     * directional lights: strata of equal length over each piece, cut where the view
-//       transmittance or a height fog's density has fallen below e^{−12} of its start.
-//   Each step adds σs(X) p(cos α) I e(X) V(X) T(S, X) T(O, X) (· Δφ / h or · Δx), V from the
-//   light's shadow map (one tap, or a 2 × 2 bilinear PCF tap through the comparison sampler).
+//     * directional lights: strata of equal view transmittance (transmittance-warped steps):
+//       over the pieces in turn, U grows by T(O, x_a) (1 − e^{−τ(x_a, x)}) in each piece's
+//       least extinguishing channel, so dU = σt(X) T(O, X) dx and each step weighs
+//       ΔU / (σt T) in that channel; in height fog τ is inverted in closed form
+//       (fog_distance_to_column), and a background ray's infinite tail is a finite U.
+//   Each step adds σs(X) p(cos α) I e(X) V(X) T(S, X) T(O, X) (· Δφ / h or · ΔU / (σt T)), V
+//   from the light's shadow map (one tap, or a 2 × 2 bilinear PCF tap through the comparison
+//   sampler).
 //
 // Compiled after the scatter prelude, gamma.wgsl, world.wgsl and passes.wgsl; the radiance
 // target's format replaces RADIANCE_FORMAT.
@@ -171,7 +175,8 @@ fn march_emission(li: u32, light: LightGpu, q: vec3<f32>) -> f32 {
     return e;
 }
 
-// σs(X) p(cos α) e^{−τ(O, X) − τ(S, X)} V(X) e(X) at the point x of piece i (without I).
+// σs(X) p(cos α) e^{−τ(O, X) − τ(S, X)} V(X) e(X) at the point x of piece i (without I); with
+// a channel c ≥ 0 (the sun's warped steps), divided by σt(X) e^{−τ(O, X)} of that channel.
 fn march_sample(
     p: Pieces,
     i: u32,
@@ -180,6 +185,7 @@ fn march_sample(
     dir: vec3<f32>,
     li: u32,
     light: LightGpu,
+    c: i32,
 ) -> vec3<f32> {
     samples_taken += 1u;
     let owner = p.owner[i];
@@ -212,36 +218,25 @@ fn march_sample(
         ln_rho = fog_log_density(m.sigma_s.w, m.kt.w, q);
     }
     let ph = phase_w(m.phase, 0.25 * dot(dir - t, dir - t), 0.25 * dot(dir + t, dir + t));
+    if c >= 0 {
+        // ρ and the channel's view transmittance cancel inside the exponent.
+        return (e * v * ph / m.kt[c]) * m.sigma_s.xyz * exp(tau_o[c] - (tau_o + tau_s));
+    }
     return (e * v * ph) * m.sigma_s.xyz * exp(ln_rho - (tau_o + tau_s));
 }
 
-// Where the sun's march over piece i stops: its end, or where the view transmittance (least
-// extinguishing channel) or a height fog's density has fallen by e^{−12} from the piece's start.
-fn sun_march_end(p: Pieces, i: u32, origin: vec3<f32>, dir: vec3<f32>) -> f32 {
-    let m = media[p.owner[i]];
+// The channel the sun's steps are warped by in medium m: the least extinguishing one that
+// scatters, or −1 when none does.
+fn warp_channel(m: MediumGpu) -> i32 {
+    var c = -1;
     var kmin = INFINITE_LENGTH;
-    for (var c = 0; c < 3; c++) {
-        if m.kt[c] > 0.0 && m.sigma_s[c] > 0.0 {
-            kmin = min(kmin, m.kt[c]);
+    for (var k = 0; k < 3; k++) {
+        if m.kt[k] > 0.0 && m.sigma_s[k] > 0.0 && m.kt[k] < kmin {
+            kmin = m.kt[k];
+            c = k;
         }
     }
-    if kmin >= INFINITE_LENGTH {
-        return p.x_a[i];
-    }
-    let start = origin + p.x_a[i] * dir;
-    var len = 12.0 / kmin;
-    if is_fog(m) {
-        // The column reaching 12 / kmin, or 12 scale heights up.
-        len = fog_distance_to_column(m.sigma_s.w, m.kt.w, start, dir.y, 12.0 / kmin);
-        if len < 0.0 {
-            // The column never gets there (an upward ray): 12 scale heights up.
-            len = INFINITE_LENGTH;
-        }
-        if dir.y > 0.0 {
-            len = min(len, 12.0 * m.kt.w / dir.y);
-        }
-    }
-    return min(p.x_b[i], p.x_a[i] + len);
+    return c;
 }
 
 // The in-scattered radiance of light `li` along the view ray up to x_end, marched.
@@ -259,28 +254,55 @@ fn march_light(
         return out;
     }
     if is_directional(light) {
-        var ends: array<f32, MAX_PIECES>;
+        // Per piece: its warp channel, T(O, x_a) and 1 − e^{−τ_piece} in that channel.
+        var chan: array<i32, MAX_PIECES>;
+        var t_a: array<f32, MAX_PIECES>;
+        var w_b: array<f32, MAX_PIECES>;
         var total = 0.0;
         for (var i = 0u; i < p.count; i++) {
-            ends[i] = sun_march_end(p, i, origin, dir);
-            total += max(ends[i] - p.x_a[i], 0.0);
+            let owner = p.owner[i];
+            let c = warp_channel(media[owner]);
+            chan[i] = c;
+            t_a[i] = 0.0;
+            w_b[i] = 0.0;
+            if c >= 0 {
+                let depth = medium_depth(owner, origin, dir, p.x_a[i], p.x_b[i]);
+                t_a[i] = exp(-p.tau_a[i][c]);
+                w_b[i] = one_minus_exp(-depth)[c];
+                total += t_a[i] * w_b[i];
+            }
         }
         if !(total > 0.0) {
             return out;
         }
-        let dx = total / f32(n);
+        let du = total / f32(n);
         var i = 0u;
         var before = 0.0;
         for (var k = 0u; k < n; k++) {
-            let u = (f32(k) + jitter) * dx;
-            while i + 1u < p.count && u > before + max(ends[i] - p.x_a[i], 0.0) {
-                before += max(ends[i] - p.x_a[i], 0.0);
+            let u = (f32(k) + jitter) * du;
+            while i + 1u < p.count && u > before + t_a[i] * w_b[i] {
+                before += t_a[i] * w_b[i];
                 i++;
             }
-            let x = min(p.x_a[i] + (u - before), ends[i]);
-            out += march_sample(p, i, x, origin, dir, li, light);
+            let c = chan[i];
+            if c < 0 || !(t_a[i] > 0.0) {
+                continue;
+            }
+            let m = media[p.owner[i]];
+            // τ reached in the piece: −ln(1 − w), w its share of the piece's U.
+            let w = min((u - before) / t_a[i], w_b[i]);
+            let column = -log_1p(-min(w, 1.0 - 1.0e-7)) / m.kt[c];
+            var s = column;
+            if is_fog(m) {
+                s = fog_distance_to_column(m.sigma_s.w, m.kt.w, origin + p.x_a[i] * dir, dir.y, column);
+                if s < 0.0 {
+                    s = p.x_b[i] - p.x_a[i];
+                }
+            }
+            let x = min(p.x_a[i] + s, p.x_b[i]);
+            out += march_sample(p, i, x, origin, dir, li, light, c);
         }
-        return light.intensity.xyz * (dx * out);
+        return light.intensity.xyz * (du * out);
     }
     // Point and spot lights: equal angles seen from S (x = d + h cot φ, φ falling along the ray).
     let v = light.position.xyz - origin;
@@ -309,7 +331,7 @@ fn march_light(
         }
         let phi = phi_a[i] - min(u - before, span[i]);
         let x = clamp(d + h * cos(phi) / sin(phi), p.x_a[i], p.x_b[i]);
-        out += march_sample(p, i, x, origin, dir, li, light);
+        out += march_sample(p, i, x, origin, dir, li, light, -1);
     }
     return light.intensity.xyz * ((dphi / h) * out);
 }

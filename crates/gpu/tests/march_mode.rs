@@ -101,9 +101,9 @@ fn larger_shadow_maps_are_no_worse() {
 /// Where no shadow exists, march mode and the exact mode draw the same radiometry: a point
 /// light (sphere-spot's spot turned into a point light), bounded media (three-media) and height
 /// fog with a sun and a lantern (valley-fog), none of their objects casting. Bound 1%, the
-/// issue's, at 64 steps; valley-fog at 256: its sun's background rays march through fog out to
-/// 12 optical depths in equal steps, and at 64 steps that sampling leaves 1.3% at 80 × 60
-/// (measured; 0.33% at 256 steps, 0.08% at 1024, so it is the steps and not the model).
+/// issue's, at 64 steps. Measured at 160 × 120: sphere-spot 0.48%, three-media 0.07%,
+/// valley-fog 0.29% with the sun's transmittance-warped steps (1.65% when they were equal
+/// lengths out to 12 optical depths; 1.27% at 16 warped steps, 0.07% at 256).
 #[test]
 fn without_shadows_march_mode_matches_the_exact_mode() {
     let Some(context) = gpu::test_context() else {
@@ -111,11 +111,7 @@ fn without_shadows_march_mode_matches_the_exact_mode() {
     };
     let mut renderer = Renderer::new(&context);
     let mut failures = Vec::new();
-    for (name, steps) in [
-        ("sphere-spot", 64),
-        ("three-media", 64),
-        ("valley-fog", 256),
-    ] {
+    for (name, steps) in [("sphere-spot", 64), ("three-media", 64), ("valley-fog", 64)] {
         let mut frame = scene::builtin::load(name).expect("built-in").frame(0.0);
         for o in &mut frame.objects {
             o.casts_shadow = false;

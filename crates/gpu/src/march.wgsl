@@ -294,7 +294,8 @@ fn march_light(
             let column = -log_1p(-min(w, 1.0 - 1.0e-7)) / m.kt[c];
             var s = column;
             if is_fog(m) {
-                s = fog_distance_to_column(m.sigma_s.w, m.kt.w, origin + p.x_a[i] * dir, dir.y, column);
+                let start = origin + p.x_a[i] * dir;
+                s = fog_distance_to_column(m.sigma_s.w, m.kt.w, start, dir.y, column);
                 if s < 0.0 {
                     s = p.x_b[i] - p.x_a[i];
                 }

@@ -619,12 +619,14 @@ impl FrameGeometry {
                 // The shadow volume's side quads, and every flip surface with its lit-side plane
                 // on each vertex (planes first, then an undrawn caster's caps).
                 for f in &flips {
-                    if let FlipSurface::Plane(p) = f {
-                        emit(&p.quad(), &mut g.volume, arr);
-                    }
                     let first = g.flips.len() as u32;
                     emit_flip(f, &mut g.flips);
                     let count = g.flips.len() as u32 - first;
+                    // A plane's side quad is the triangles just emitted, without their planes.
+                    if f.is_plane() {
+                        let quad = &g.flips[first as usize..];
+                        g.volume.extend(quad.iter().map(|v| v.position));
+                    }
                     if paper_order && count > 0 {
                         paper_items.push((total_order_bits(f.order_rank(&rank)), first, count));
                     }

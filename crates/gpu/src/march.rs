@@ -13,9 +13,9 @@
 //!    its frustum, as engines cull per cube face.
 //! 2. **march** (one dispatch, a thread per pixel): per light, [`MarchOptions::steps`]
 //!    jittered, stratified steps over the view ray's media pieces (equal angles from a point or
-//!    spot light, equal steps of view transmittance for the sun), each with one shadow-map tap or a 2 × 2 PCF tap
-//!    ([`MarchOptions::pcf`]); surfaces take the map's visibility at P (normal offset 1.5
-//!    texels). No temporal accumulation.
+//!    spot light, equal steps of view transmittance for the sun), each with one shadow-map tap
+//!    or a 2 × 2 PCF tap ([`MarchOptions::pcf`]); surfaces take the map's visibility at P
+//!    (normal offset 1.5 texels). No temporal accumulation.
 //!
 //! Per pixel and light the work is `steps` samples (one shadow-map tap each, plus the light
 //! path's optical depth) and one surface tap: counted, not timed, that is the cost model. With

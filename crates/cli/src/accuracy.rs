@@ -120,55 +120,77 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let height_cases = height.1;
     rows.extend(height.0);
     if args.json {
-        println!(
+        out!(
             "{}",
             serde_json::to_string(&rows).context("serialising the report")?
         );
         return Ok(());
     }
-    println!(
+    out!(
         "Relative error of Γ(O→P) against adaptive quadrature on the visible grid \
          (seed {}, {} cases, kt·|OS| ≤ 5); ns = single-thread time per evaluation.\n",
         args.seed,
         grid.len()
     );
-    println!(
+    out!(
         "{:<16} {:<10} {:>10} {:>10} {:>10} {:>9}",
-        "method", "phase", "max", "p99", "median", "ns/eval"
+        "method",
+        "phase",
+        "max",
+        "p99",
+        "median",
+        "ns/eval"
     );
     for r in rows.iter().filter(|r| !r.method.starts_with("height")) {
-        println!(
+        out!(
             "{:<16} {:<10} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1}",
-            r.method, r.phase, r.max, r.p99, r.median, r.ns
+            r.method,
+            r.phase,
+            r.max,
+            r.p99,
+            r.median,
+            r.ns
         );
     }
-    println!(
+    out!(
         "\n`exact` evaluates Henyey-Greenstein by adaptive quadrature (no closed form), so its \
          hg rows compare the reference with itself; for the other phases it falls back to \
          quadrature only where the recurrence's error bound exceeds 1e-9."
     );
-    println!(
+    out!(
         "\nHeight fog (docs/math.md §12): relative error against adaptive quadrature in x on the \
          height grid (seed {}, {} cases: grazing to vertical rays, H from 0.1 to 100, optical \
          depth to the light ≤ 5); the sun's row uses each case's view ray with a sun 20° above \
          the horizon behind the light ({} cases with optical depth to the sun ≤ 5).",
-        args.seed, height_cases.0, height_cases.1
+        args.seed,
+        height_cases.0,
+        height_cases.1
     );
-    println!(
+    out!(
         "{:<16} {:<10} {:>10} {:>10} {:>10} {:>9}",
-        "method", "phase", "max", "p99", "median", "ns/eval"
+        "method",
+        "phase",
+        "max",
+        "p99",
+        "median",
+        "ns/eval"
     );
     for r in rows.iter().filter(|r| r.method.starts_with("height")) {
-        println!(
+        out!(
             "{:<16} {:<10} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1}",
-            r.method, r.phase, r.max, r.p99, r.median, r.ns
+            r.method,
+            r.phase,
+            r.max,
+            r.p99,
+            r.median,
+            r.ns
         );
     }
-    println!("\nreference (quadrature) ns/eval:");
+    out!("\nreference (quadrature) ns/eval:");
     for (p, ns) in reference_ns {
-        println!("  {p:<10} {ns:>10.0}");
+        out!("  {p:<10} {ns:>10.0}");
     }
-    println!(
+    out!(
         "\nBeyond the paper: `log-gl16x2` (2 × 16 Gauss–Legendre nodes in log-pole variables, \
          truncated at optical depth 30 from the segment start, split at the foot T; see \
          scatter::logpole) reaches ≤ 1.1e-5 for all seven phase functions (goal 1e-4), at about \

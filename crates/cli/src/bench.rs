@@ -386,7 +386,7 @@ pub fn bench_scene(
 }
 
 fn print_table(r: &BenchReport) {
-    println!(
+    out!(
         "{}: {:.2} fps, frame {:.2} ms mean, {:.2} ms p95 ({}x{}, {} frames, {} mode, {}, \
          {} triangles, {} shadow planes) on {}",
         r.scene,
@@ -403,7 +403,7 @@ fn print_table(r: &BenchReport) {
         r.adapter
     );
     for (i, s) in r.stages.iter().enumerate() {
-        println!(
+        out!(
             "  stage {} {:<28} {:>9.3} ms {:>6.1}%  ({} clock)",
             i + 1,
             s.name,
@@ -412,7 +412,7 @@ fn print_table(r: &BenchReport) {
             s.clock
         );
         for p in r.passes.iter().filter(|p| p.stage as usize == i + 1) {
-            println!("      {:<32} {:>9.3} ms", p.label, p.ms);
+            out!("      {:<32} {:>9.3} ms", p.label, p.ms);
         }
     }
     let w = &r.work;
@@ -421,13 +421,13 @@ fn print_table(r: &BenchReport) {
             format!("{:.2} mean / {} p99 / {} max", d.mean, d.p99, d.max)
         })
     };
-    println!(
+    out!(
         "  work: {} flip surfaces, Γ per pixel {}",
         w.flip_surfaces,
         dist(&w.gamma_per_pixel)
     );
     if let Some(pairs) = w.tile_plane_pairs {
-        println!(
+        out!(
             "        {pairs} tile-plane pairs, planes tested per pixel {}, crossings per pixel \
              {}, {} overflowed",
             dist(&w.planes_tested_per_pixel),
@@ -436,14 +436,14 @@ fn print_table(r: &BenchReport) {
         );
     }
     if w.plane_fragments_per_pixel.is_some() || w.resolve_list.is_some() {
-        println!(
+        out!(
             "        plane fragments per pixel {}, resolve list {}",
             dist(&w.plane_fragments_per_pixel),
             dist(&w.resolve_list)
         );
     }
     if w.march_samples_per_pixel.is_some() {
-        println!(
+        out!(
             "        march samples per pixel {}, shadow-map lookups per pixel {}; shadow maps: \
              layers {}, texels {}, caster triangles drawn {}",
             dist(&w.march_samples_per_pixel),
@@ -453,9 +453,11 @@ fn print_table(r: &BenchReport) {
             w.shadow_map_triangles.unwrap_or(0)
         );
     }
-    println!(
+    out!(
         "  walks: {} overflowed, {} inconsistent, {} at raster edges (over the measured frames)",
-        r.pixel_overflow, r.inconsistent_walks, r.raster_edge_walks
+        r.pixel_overflow,
+        r.inconsistent_walks,
+        r.raster_edge_walks
     );
 }
 
@@ -536,7 +538,7 @@ fn print_json<T: serde::Serialize>(reports: &[T], all: bool) -> anyhow::Result<(
     } else {
         serde_json::to_string_pretty(&reports[0])?
     };
-    println!("{text}");
+    out!("{text}");
     Ok(())
 }
 

@@ -331,24 +331,33 @@ pub fn derive(records: &[CompareRecord]) -> (Option<Derived>, Option<Derived>, u
 
 /// Prints a report as a table.
 pub fn print_table(r: &CompareReport) {
-    println!(
+    out!(
         "compare {} {}x{} t={} s on {} ({} timed frames each)",
-        r.scene, r.width, r.height, r.time, r.adapter, r.frames
+        r.scene,
+        r.width,
+        r.height,
+        r.time,
+        r.adapter,
+        r.frames
     );
     match r.reference_noise {
-        Some(n) => println!(
+        Some(n) => out!(
             "  reference {} (its own estimated relative RMSE {n:.2e})",
             r.reference
         ),
-        None => println!("  reference {}", r.reference),
+        None => out!("  reference {}", r.reference),
     }
-    println!(
+    out!(
         "  {:<8} {:>6} {:>6} {:>11} {:>10}",
-        "mode", "steps", "map", "frame ms", "rel RMSE"
+        "mode",
+        "steps",
+        "map",
+        "frame ms",
+        "rel RMSE"
     );
     for rec in &r.records {
         let opt = |v: Option<u32>| v.map_or(String::new(), |v| v.to_string());
-        println!(
+        out!(
             "  {:<8} {:>6} {:>6} {:>11.2} {:>10.3e}",
             rec.mode,
             opt(rec.steps),
@@ -358,25 +367,34 @@ pub fn print_table(r: &CompareReport) {
         );
     }
     let e = &r.records[r.exact_method];
-    println!(
+    out!(
         "  the exact method: {} at {:.2} ms, relative RMSE {:.3e}",
-        e.mode, e.frame_ms, e.relative_rmse
+        e.mode,
+        e.frame_ms,
+        e.relative_rmse
     );
     match &r.equal_error {
-        Some(d) => println!(
+        Some(d) => out!(
             "  equal error: march {} steps, {}² maps reaches it at {:.2} ms, {:.2}x the exact \
              method's time",
-            d.steps, d.map_size, d.frame_ms, d.time_ratio
+            d.steps,
+            d.map_size,
+            d.frame_ms,
+            d.time_ratio
         ),
-        None => println!("  equal error: no march setting tried reaches the exact method's error"),
+        None => out!("  equal error: no march setting tried reaches the exact method's error"),
     }
     match &r.equal_time {
-        Some(d) => println!(
+        Some(d) => out!(
             "  equal time: march {} steps, {}² maps, {:.2} ms, has relative RMSE {:.3e}, {:.2}x \
              the exact method's",
-            d.steps, d.map_size, d.frame_ms, d.relative_rmse, d.error_ratio
+            d.steps,
+            d.map_size,
+            d.frame_ms,
+            d.relative_rmse,
+            d.error_ratio
         ),
-        None => println!("  equal time: every march setting tried is slower than the exact method"),
+        None => out!("  equal time: every march setting tried is slower than the exact method"),
     }
 }
 

@@ -68,12 +68,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "max_abs": num(m.max_abs),
             "psnr": num(m.psnr),
         });
-        println!("{v}");
+        out!("{v}");
     } else {
-        println!("rmse           {:.6e}", m.rmse);
-        println!("relative_rmse  {:.6e}", m.relative_rmse);
-        println!("max_abs        {:.6e}", m.max_abs);
-        println!("psnr           {:.2} dB", m.psnr);
+        out!("rmse           {:.6e}", m.rmse);
+        out!("relative_rmse  {:.6e}", m.relative_rmse);
+        out!("max_abs        {:.6e}", m.max_abs);
+        out!("psnr           {:.2} dB", m.psnr);
     }
     Ok(())
 }

@@ -79,7 +79,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             if line.iter().all(u8::is_ascii_whitespace) {
                 continue;
             }
-            writeln!(out, "{}", answer_bytes(&line)).context("writing stdout")?;
+            if let Err(e) = writeln!(out, "{}", answer_bytes(&line)) {
+                // The reader has gone (`… | head`): the answers it wanted are out.
+                if crate::io::is_closed_stdout(&e) {
+                    return Ok(());
+                }
+                return Err(e).context("writing stdout");
+            }
         }
         return Ok(());
     }
@@ -99,11 +105,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     match evaluate(&q) {
         Ok(v) => {
-            println!("{}", serde_json::json!({ "value": v }));
+            out!("{}", serde_json::json!({ "value": v }));
             Ok(())
         }
         Err(e) => {
-            println!("{}", serde_json::json!({ "error": e }));
+            out!("{}", serde_json::json!({ "error": e }));
             anyhow::bail!(e)
         }
     }

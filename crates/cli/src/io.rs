@@ -2,10 +2,41 @@
 //! modes and evaluators (the same parsers in `render`, `animate`, `bench` and `view`), scenes
 //! by name or path, image files by extension.
 
+use std::io::Write;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, bail};
 use cpu::Image;
+
+/// Set once a write to stdout has failed: nothing more is printed.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// Writes one line to stdout, as `println!` does, except that a failed write does not panic. A
+/// closed stdout (`crepuscular diff a.exr b.exr | head -3`, whose reader has gone) is the end of
+/// the output: the command goes on with its work, the files it writes included, and prints
+/// nothing more. Any other write error is reported once on stderr, with the same effect.
+pub fn print_line(args: std::fmt::Arguments<'_>) {
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout
+        .write_fmt(args)
+        .and_then(|()| stdout.write_all(b"\n"))
+    {
+        STDOUT_CLOSED.store(true, Ordering::Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("error: writing stdout: {e}; printing nothing more");
+        }
+    }
+}
+
+/// Whether a write error is a closed stdout: the reader of a pipe has gone, which ends the output
+/// rather than the command (see [`print_line`]).
+pub fn is_closed_stdout(e: &std::io::Error) -> bool {
+    e.kind() == std::io::ErrorKind::BrokenPipe
+}
 
 /// Parses "WxH".
 pub fn parse_size(s: &str) -> Result<(usize, usize), String> {

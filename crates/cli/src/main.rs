@@ -4,6 +4,13 @@
 
 use clap::{Parser, Subcommand};
 
+/// `println!` through [`io::print_line`]: a closed stdout ends the output, not the command.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::io::print_line(format_args!($($arg)*))
+    };
+}
+
 mod accuracy;
 mod animate;
 mod bench;

@@ -161,41 +161,42 @@ fn analyse(args: &Args) -> anyhow::Result<Report> {
 
 fn print_text(r: &Report) {
     let yes_no = |b: bool| if b { "yes" } else { "no" };
-    println!(
+    out!(
         "file:                  {}{}",
         r.file,
         if r.welded { " (welded)" } else { "" }
     );
-    println!("vertices:              {}", r.vertices);
-    println!("triangles:             {}", r.triangles);
-    println!("components:            {}", r.components);
-    println!(
+    out!("vertices:              {}", r.vertices);
+    out!("triangles:             {}", r.triangles);
+    out!("components:            {}", r.components);
+    out!(
         "boundary edges:        {} ({} loops)",
-        r.boundary_edges, r.boundary_loops
+        r.boundary_edges,
+        r.boundary_loops
     );
-    println!("non-manifold edges:    {}", r.non_manifold_edges);
+    out!("non-manifold edges:    {}", r.non_manifold_edges);
     let genus: Vec<String> = r
         .genus
         .iter()
         .map(|g| g.map_or("undefined".to_owned(), |g| g.to_string()))
         .collect();
-    println!("genus per component:   {}", genus.join(", "));
-    println!("closed:                {}", yes_no(r.closed));
-    println!("inconsistent edges:    {}", r.inconsistent_edges);
-    println!("degenerate triangles:  {}", r.degenerate_triangles);
-    println!("non-manifold vertices: {}", r.non_manifold_vertices);
-    println!("unused vertices:       {}", r.unreferenced_vertices);
+    out!("genus per component:   {}", genus.join(", "));
+    out!("closed:                {}", yes_no(r.closed));
+    out!("inconsistent edges:    {}", r.inconsistent_edges);
+    out!("degenerate triangles:  {}", r.degenerate_triangles);
+    out!("non-manifold vertices: {}", r.non_manifold_vertices);
+    out!("unused vertices:       {}", r.unreferenced_vertices);
     if let Some([x, y, z]) = r.light {
-        println!("light:                 {x}, {y}, {z}");
+        out!("light:                 {x}, {y}, {z}");
         if let Some(e) = &r.silhouette_error {
-            println!("silhouette:            {e}");
+            out!("silhouette:            {e}");
         }
         if let (Some(edges), Some(loops), Some(open), Some(planes)) =
             (r.silhouette_edges, r.loops, r.open_loops, r.shadow_planes)
         {
-            println!("silhouette edges:      {edges}");
-            println!("loops:                 {loops} ({open} open)");
-            println!("shadow planes:         {planes}");
+            out!("silhouette edges:      {edges}");
+            out!("loops:                 {loops} ({open} open)");
+            out!("shadow planes:         {planes}");
         }
     }
 }
@@ -204,7 +205,7 @@ fn print_text(r: &Report) {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let report = analyse(&args)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        out!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_text(&report);
     }

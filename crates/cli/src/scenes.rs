@@ -29,15 +29,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 serde_json::json!({"name": n, "description": d, "triangles": t, "lights": l, "media": m})
             })
             .collect();
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        out!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
-    println!(
+    out!(
         "{:<16} {:>9} {:>6} {:>6}  description",
-        "name", "triangles", "lights", "media"
+        "name",
+        "triangles",
+        "lights",
+        "media"
     );
     for (n, d, t, l, m) in rows {
-        println!("{n:<16} {t:>9} {l:>6} {m:>6}  {d}");
+        out!("{n:<16} {t:>9} {l:>6} {m:>6}  {d}");
     }
     Ok(())
 }

@@ -437,7 +437,7 @@ impl App {
                 size.height
             );
             if self.args.frames.is_none() {
-                println!("{CONTROLS}");
+                out!("{CONTROLS}");
             }
             self.window = Some(window);
             return Ok(());
@@ -532,7 +532,7 @@ impl App {
             config.height
         );
         if self.args.frames.is_none() {
-            println!("{CONTROLS}");
+            out!("{CONTROLS}");
         }
         self.window = Some(window);
         self.gpu = Some(Gpu {
@@ -792,7 +792,7 @@ impl App {
                 }
                 Request::CopyCamera => {
                     let text = self.camera_text();
-                    println!("{text}");
+                    out!("{text}");
                     if let Some(gpu) = self.gpu.as_ref() {
                         gpu.egui.ctx.copy_text(text);
                     }
@@ -1074,7 +1074,7 @@ impl App {
                 self.panel_repaint = true;
                 self.state.invalidate();
             } else {
-                println!(
+                out!(
                     "the panel needs the GPU renderer (view --renderer gpu); the CPU renderer's \
                      window is drawn without a GPU device, so it has none"
                 );
@@ -1084,8 +1084,8 @@ impl App {
         match self.state.apply(action) {
             Effect::None => self.update_title(),
             Effect::Quit => event_loop.exit(),
-            Effect::Help => println!("{CONTROLS}"),
-            Effect::PrintCamera => println!("{}", self.camera_text()),
+            Effect::Help => out!("{CONTROLS}"),
+            Effect::PrintCamera => out!("{}", self.camera_text()),
             Effect::Screenshot => {
                 let path = screenshot_path(
                     self.args.screenshot.as_deref(),

@@ -404,3 +404,59 @@ fn budgets_are_named_and_raised_with_limit() {
         "camera.resolution",
     );
 }
+
+/// A closed stdout (`crepuscular scenes | head -1` once `head` has gone) ends the output, not the
+/// command: no panic, success, and a command that writes a file still writes it. The pipe's read
+/// end is closed before the child starts, so its first write fails with EPIPE every time (Rust
+/// ignores SIGPIPE, so `println!` would panic on it).
+#[test]
+fn a_closed_stdout_ends_the_output_not_the_command() {
+    let closed = || {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        writer
+    };
+    let out = bin().arg("scenes").stdout(closed()).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "scenes failed: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let png = temp("closed-stdout.png");
+    let _ = std::fs::remove_file(&png);
+    let out = bin()
+        .args([
+            "render",
+            "sphere-spot",
+            "--renderer",
+            "cpu",
+            "--size",
+            "32x24",
+            "-o",
+        ])
+        .arg(&png)
+        .stdout(closed())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "render failed: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(png.exists(), "render wrote no {}", png.display());
+    // The batch of `inscatter` stops at the first answer it cannot write, quietly.
+    let mut child = bin()
+        .args(["inscatter", "--batch"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(closed())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        use std::io::Write;
+        let mut stdin = child.stdin.take().unwrap();
+        let query = r#"{"o":[0,0,0],"p":[0,0,5],"light":[1,1,2],"kt":0.1}"#;
+        // The child may stop reading at its first answer: a failed write here is expected.
+        let _ = writeln!(stdin, "{query}\n{query}");
+    }
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "inscatter --batch failed: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

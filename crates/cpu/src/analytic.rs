@@ -31,8 +31,8 @@
 //! (cos = `cos_inner`), 0 outside the outer cone (cos = `cos_half_angle`), a smoothstep on the
 //! cosine between. Each lit sub-segment [a, b] of a piece is split at the view line's
 //! crossings with the two circular cones (`scene::FrameSpot::cone_crossings`: roots of a
-//! quadratic in x, front nappe only), and each sub-piece is sorted by the direction from S to
-//! its midpoint:
+//! quadratic measured from the line's closest point to S, front nappe only), and each sub-piece
+//! is sorted by the direction from S to its midpoint:
 //! * inside the inner cone (midpoint cosine ≥ `cos_inner`): f = 1, the evaluator above, in
 //!   either [`LitIntegration`] mode (with `Differences`, Γ(x_a → hi) − Γ(x_a → lo) from the
 //!   piece's start x_a, which counts the band only in both terms, so it cancels);

@@ -780,8 +780,11 @@ fn spot_falloff(light: LightGpu, q: vec3<f32>) -> f32 {
 
 // Crossings of the line origin + x dir with a spot's circular cone of cosine `cos_angle` about
 // its axis at the light (scene::FrameSpot::cone_crossings): roots of
-// (v·a)² = cos² |v|², v = origin − S + x dir, by the cancellation-free quadratic formula, front
-// nappe only (v·a > 0). Returns the count and up to two ascending distances.
+// (v·a)² = cos² |v|², v = c + y dir, with c = origin + x0 dir − S measured from the line's
+// closest point to S (x = x0 + y), by the cancellation-free quadratic formula, front nappe only
+// (v·a > 0). From the camera, |c| would be the distance to the light: for a line passing
+// millimetres from S, b'² − AC then cancels below f32's spacing at b'² and the crossings are
+// lost (bunny-fog's pixel on its spot). Returns the count and up to two ascending distances.
 struct ConeCuts {
     count: u32,
     x: array<f32, 4>,
@@ -792,7 +795,9 @@ fn add_cone_crossings(cuts: ptr<function, ConeCuts>, light: LightGpu, cos_angle:
         return;
     }
     let axis = light.spot_axis.xyz;
-    let c = origin - light.position.xyz;
+    let to_light = light.position.xyz - origin;
+    let x0 = dot(to_light, dir) / dot(dir, dir);
+    let c = x0 * dir - to_light;
     let k = cos_angle * cos_angle;
     let dv = dot(dir, axis);
     let cv = dot(c, axis);
@@ -824,9 +829,9 @@ fn add_cone_crossings(cuts: ptr<function, ConeCuts>, light: LightGpu, cos_angle:
         }
     }
     for (var j = 0u; j < n; j++) {
-        let x = roots[j];
-        if abs(x) < INFINITE_LENGTH && cv + x * dv > 0.0 && (*cuts).count < 4u {
-            (*cuts).x[(*cuts).count] = x;
+        let y = roots[j];
+        if abs(y) < INFINITE_LENGTH && cv + y * dv > 0.0 && (*cuts).count < 4u {
+            (*cuts).x[(*cuts).count] = x0 + y;
             (*cuts).count++;
         }
     }

@@ -173,8 +173,8 @@ impl FrameSpot {
     /// for the outer cone (where the falloff reaches 0) and [`FrameSpot::cos_inner`] for the
     /// inner one (where it reaches 1).
     ///
-    /// With v(x) = origin − apex + x·dir and axis a, the cone is (v·a)² = cos²·|v|², a
-    /// quadratic in x solved in the cancellation-free form (q = −(b' + sign(b')·√(b'² − AC)),
+    /// With v = c + y·dir, c = origin + x0·dir − apex the line's closest point to the apex
+    /// (x = x0 + y), and axis a, the cone is (v·a)² = cos²·|v|², a quadratic in y solved in the cancellation-free form (q = −(b' + sign(b')·√(b'² − AC)),
     /// roots q/A and C/q); only roots on the nappe in front of the light (v·a > 0) are kept,
     /// so the backward nappe of the quadratic is never reported. Returns 0, 1 or 2 distances
     /// in increasing order; a tangent line gives a double root or none, depending on
@@ -192,7 +192,12 @@ impl FrameSpot {
             return out;
         }
         let axis = self.direction;
-        let c = origin - apex;
+        // Measured from the line's closest point to the apex, x = x0 + y: from `origin`, |c|
+        // would be the distance to the light, and for a line passing close to it b'² − AC
+        // cancels (in f32 on the GPU, at millimetres from a light 10 m away, to nothing).
+        let to_apex = apex - origin;
+        let x0 = to_apex.dot(dir) / dir.dot(dir);
+        let c = x0 * dir - to_apex;
         let k = cos_angle * cos_angle;
         let (dv, cv) = (dir.dot(axis), c.dot(axis));
         // A x² + 2 b' x + C = 0.
@@ -204,9 +209,9 @@ impl FrameSpot {
             return out;
         }
         let q = -(qb + disc.sqrt().copysign(qb));
-        let mut keep = |x: f64| {
-            if x.is_finite() && cv + x * dv > 0.0 {
-                out.x[out.len] = x;
+        let mut keep = |y: f64| {
+            if y.is_finite() && cv + y * dv > 0.0 {
+                out.x[out.len] = x0 + y;
                 out.len += 1;
             }
         };

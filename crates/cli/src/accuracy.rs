@@ -48,6 +48,30 @@ struct Row {
     ns: f64,
 }
 
+/// One table of the text report: a header line, then a line per row.
+fn print_rows<'a>(rows: impl Iterator<Item = &'a Row>) {
+    out!(
+        "{:<16} {:<10} {:>10} {:>10} {:>10} {:>9}",
+        "method",
+        "phase",
+        "max",
+        "p99",
+        "median",
+        "ns/eval"
+    );
+    for r in rows {
+        out!(
+            "{:<16} {:<10} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1}",
+            r.method,
+            r.phase,
+            r.max,
+            r.p99,
+            r.median,
+            r.ns
+        );
+    }
+}
+
 fn eval(m: Method, p: &Phase, c: &GridCase) -> f64 {
     gamma(m, p, c.kt, c.origin(), c.dir(), 0.0, c.l, c.light())
 }
@@ -132,26 +156,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.seed,
         grid.len()
     );
-    out!(
-        "{:<16} {:<10} {:>10} {:>10} {:>10} {:>9}",
-        "method",
-        "phase",
-        "max",
-        "p99",
-        "median",
-        "ns/eval"
-    );
-    for r in rows.iter().filter(|r| !r.method.starts_with("height")) {
-        out!(
-            "{:<16} {:<10} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1}",
-            r.method,
-            r.phase,
-            r.max,
-            r.p99,
-            r.median,
-            r.ns
-        );
-    }
+    print_rows(rows.iter().filter(|r| !r.method.starts_with("height")));
     out!(
         "\n`exact` evaluates Henyey-Greenstein by adaptive quadrature (no closed form), so its \
          hg rows compare the reference with itself; for the other phases it falls back to \
@@ -166,26 +171,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         height_cases.0,
         height_cases.1
     );
-    out!(
-        "{:<16} {:<10} {:>10} {:>10} {:>10} {:>9}",
-        "method",
-        "phase",
-        "max",
-        "p99",
-        "median",
-        "ns/eval"
-    );
-    for r in rows.iter().filter(|r| r.method.starts_with("height")) {
-        out!(
-            "{:<16} {:<10} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1}",
-            r.method,
-            r.phase,
-            r.max,
-            r.p99,
-            r.median,
-            r.ns
-        );
-    }
+    print_rows(rows.iter().filter(|r| r.method.starts_with("height")));
     out!("\nreference (quadrature) ns/eval:");
     for (p, ns) in reference_ns {
         out!("  {p:<10} {ns:>10.0}");

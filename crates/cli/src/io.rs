@@ -26,7 +26,7 @@ pub fn print_line(args: std::fmt::Arguments<'_>) {
         .and_then(|()| stdout.write_all(b"\n"))
     {
         STDOUT_CLOSED.store(true, Ordering::Relaxed);
-        if e.kind() != std::io::ErrorKind::BrokenPipe {
+        if !is_closed_stdout(&e) {
             eprintln!("error: writing stdout: {e}; printing nothing more");
         }
     }
